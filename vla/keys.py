@@ -1,0 +1,21 @@
+"""The canonical key schema, used by every stage (LeRobot naming).
+
+Observation dicts, HDF5 datasets (see ``docs/data_format.md``), LeRobot features and
+batched training tensors all use these names.
+"""
+
+OBS_HEAD = "observation.images.head"
+"""Head camera image, uint8 (H, W, 3) RGB."""
+OBS_WRIST = "observation.images.wrist"
+"""Right-wrist camera image, uint8 (H, W, 3) RGB."""
+OBS_STATE = "observation.state"
+"""The 31 upper-body joint positions, float32, radians (order: ``vla.sim.robots.UPPER_BODY_JOINTS``)."""
+ACTION = "action"
+"""The 31 upper-body joint position targets, float32, radians (same order as the state)."""
+TASK = "task"
+"""The typed instruction, a str."""
+
+CAMERAS = ("head", "wrist")
+IMAGE_KEYS = (OBS_HEAD, OBS_WRIST)
+STATE_DIM = 31
+ACTION_DIM = 31
