@@ -72,6 +72,28 @@ def _first_of_sweeps(overrides: list[str]) -> list[str]:
     return out
 
 
+def hydra_error_line(ex: BaseException, stage: str) -> str:
+    """One line for a Hydra composition error: unknown group option, unknown key, bad value."""
+    import re
+
+    from vla.config.structured import one_line
+
+    text = str(ex)
+    missing = re.search(r"Could not find '([^/']+)/([^']+)'", text)
+    if missing:
+        group, name = missing.groups()
+        options = re.findall(r"^\t(\S+)$", text.split("Config search path")[0], flags=re.M)
+        return f"unknown {group} {name!r}: choose one of {', '.join(options)} (configs/{group}/)"
+    unknown = re.search(r"Could not override '([^']+)'", text)
+    if unknown:
+        return f"unknown key {unknown.group(1)!r}: `vla {stage} --cfg job` lists the keys (use +key=value to add one)"
+    msg = one_line(ex)
+    cause = ex.__cause__
+    if cause is not None:
+        msg += f": {one_line(cause)}"
+    return msg
+
+
 def validate(stage: str, schema: type, overrides: list[str], multirun: bool) -> None:
     """Compose the config once with Hydra's compose API and build its dataclass: any error -> one line, exit 2."""
     from hydra import compose, initialize_config_dir
@@ -90,10 +112,7 @@ def validate(stage: str, schema: type, overrides: list[str], multirun: bool) -> 
     except VLAError as ex:
         _fail(str(ex))
     except Exception as ex:  # Hydra / OmegaConf composition errors
-        msg = one_line(ex)
-        if "Could not find" in msg or "Could not load" in msg:
-            msg += "; see configs/ for the valid options"
-        _fail(msg)
+        _fail(hydra_error_line(ex, stage))
 
 
 def run_stage(stage: str, argv: list[str]) -> None:
