@@ -1,0 +1,19 @@
+# Tiny TinyVLA-like policy (tests, CPU demo). head: continuous | tokens. Fields: vla/policies/tiny/config.py.
+name: tiny
+head: continuous
+chunk_size: 10
+cameras: [head, wrist]
+action_norm: minmax
+language: hash
+language_model: openai/clip-vit-base-patch32
+hash_buckets: 4096
+channels: [16, 32, 64, 64]
+keypoints: 32
+state_hidden: 64
+lang_dim: 64
+hidden_dim: 256
+n_layers: 2
+token_dim: 16
+n_bins: 256
+label_smoothing: 0.0
+dropout: 0.0

@@ -1,0 +1,24 @@
+# Action-token policy: ACT's encoders + transformer, 256 bins per DOF, parallel classification heads.
+# Fields: vla/policies/token/config.py.
+name: token
+chunk_size: 10
+cameras: [head, wrist]
+action_norm: minmax
+language: hash
+language_model: openai/clip-vit-base-patch32
+hash_buckets: 4096
+backbone: small_cnn
+pretrained_backbone: false
+share_backbone: true
+small_cnn_channels: [32, 64, 128, 128]
+dim_model: 256
+n_heads: 8
+dim_feedforward: 1024
+n_encoder_layers: 4
+n_decoder_layers: 1
+dropout: 0.1
+pre_norm: false
+activation: relu
+camera_embedding: true
+n_bins: 256
+label_smoothing: 0.0

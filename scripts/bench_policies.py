@@ -1,0 +1,348 @@
+"""Parameter counts and batch-1 CPU inference latency of each policy at its CPU config, fp32 and int8.
+
+    .venv/bin/python scripts/bench_policies.py                      # all policies, 64x64 and 128x128 images
+    .venv/bin/python scripts/bench_policies.py --sizes 64 --iters 300 --threads 1 2 --out bench/policies.json
+    .venv/bin/python scripts/bench_policies.py --train-compare      # + ACT train step vs lerobot's ACTPolicy
+
+Latency is wall time of ``LearnedPolicy.predict_chunk`` (numpy observation in, (k, 31) radians out: the call
+eval and grpo make every re-plan) on random images, after warm-up. The policies are untrained (latency does
+not depend on the weights). ``--train-compare`` times one AdamW training step (forward, backward, step) of
+our ACT against lerobot's ACTPolicy with the same backbone, width, layers, chunk size, image size and batch
+size on the same synthetic batch (model only: no data loading), reported as samples/s.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from vla.keys import ACTION, OBS_HEAD, OBS_STATE, OBS_WRIST, TASK  # noqa: E402
+from vla.policies import LearnedPolicy, Normalization, PolicyFeatures, make_policy, quantize_dynamic_int8  # noqa: E402
+
+POLICIES = {"act": {}, "token": {}, "tiny": {}, "tiny_tokens": {"head": "tokens"}}
+
+
+def cpu_config(name: str) -> dict:
+    base = "tiny" if name.startswith("tiny") else name
+    cfg = yaml.safe_load((ROOT / "configs" / "policy" / f"{base}.yaml").read_text())
+    cfg.update(POLICIES[name])
+    return cfg
+
+
+def unit_normalization(dim: int = 31) -> Normalization:
+    return Normalization(np.zeros(dim), np.ones(dim), -np.ones(dim), np.ones(dim))
+
+
+def observation(size: int, rng: np.random.Generator) -> dict:
+    return {
+        OBS_HEAD: rng.integers(0, 255, (size, size, 3), dtype=np.uint8),
+        OBS_WRIST: rng.integers(0, 255, (size, size, 3), dtype=np.uint8),
+        OBS_STATE: rng.normal(size=31).astype(np.float32),
+        TASK: "pick up the red cup",
+    }
+
+
+def latency_ms(policy: LearnedPolicy, size: int, iters: int, warmup: int) -> dict[str, float]:
+    """Wall-clock p50/p95 and process-CPU-time p50 (ms) of one predict_chunk call.
+
+    CPU time excludes the time the process waits for a core, so it is the better measure on a shared machine
+    (with one thread it equals the wall time of an unloaded core).
+    """
+    rng = np.random.default_rng(0)
+    obs = [observation(size, rng) for _ in range(8)]
+    for i in range(warmup):
+        policy.predict_chunk(obs[i % 8])
+    wall, cpu = [], []
+    for i in range(iters):
+        c, t = time.process_time(), time.perf_counter()
+        policy.predict_chunk(obs[i % 8])
+        wall.append((time.perf_counter() - t) * 1e3)
+        cpu.append((time.process_time() - c) * 1e3)
+    wall.sort()
+    return {
+        "p50": statistics.median(wall),
+        "p95": wall[min(len(wall) - 1, int(0.95 * len(wall)))],
+        "cpu_p50": statistics.median(cpu),
+    }
+
+
+def bench_latency(args) -> list[dict]:
+    rows = []
+    for size in args.sizes:
+        feats = PolicyFeatures(cameras=("head", "wrist"), image_size=(size, size))
+        for name in args.policies:
+            torch.manual_seed(0)
+            model = make_policy(cpu_config(name), unit_normalization(), feats).eval()
+            variants = [("fp32", model)]
+            if not args.no_int8:
+                variants.append(("int8", quantize_dynamic_int8(model)))
+            for threads in args.threads:
+                res = {}
+                for label, m in variants:
+                    res[label] = latency_ms(
+                        LearnedPolicy(m, num_threads=threads), size, args.iters, args.warmup
+                    )
+                row = {"policy": name, "image_size": size, "threads": threads, "params": model.num_params()}
+                for label, r in res.items():
+                    row.update(
+                        {
+                            f"{label}_p50_ms": r["p50"],
+                            f"{label}_p95_ms": r["p95"],
+                            f"{label}_cpu_p50_ms": r["cpu_p50"],
+                        }
+                    )
+                if "int8" in res:
+                    row["int8_speedup_p50"] = res["fp32"]["p50"] / res["int8"]["p50"]
+                    row["int8_speedup_cpu_p50"] = res["fp32"]["cpu_p50"] / res["int8"]["cpu_p50"]
+                rows.append(row)
+                print(json.dumps(row), flush=True)
+    return rows
+
+
+def synthetic_batch(b: int, k: int, size: int) -> dict:
+    g = torch.Generator().manual_seed(0)
+    return {
+        OBS_HEAD: torch.randint(0, 255, (b, 3, size, size), dtype=torch.uint8, generator=g),
+        OBS_WRIST: torch.randint(0, 255, (b, 3, size, size), dtype=torch.uint8, generator=g),
+        OBS_STATE: torch.randn(b, 31, generator=g),
+        ACTION: torch.rand(b, k, 31, generator=g) * 2 - 1,
+        "action_is_pad": torch.zeros(b, k, dtype=torch.bool),
+        TASK: ["pick up the red cup"] * b,
+    }
+
+
+def lerobot_act(cfg: dict, size: int, k: int):
+    """lerobot's ACTPolicy with our config's architecture (two cameras, 31-D state and action)."""
+    from lerobot.configs.types import FeatureType, NormalizationMode, PolicyFeature
+    from lerobot.policies.act.configuration_act import ACTConfig
+    from lerobot.policies.act.modeling_act import ACTPolicy
+
+    feats = {
+        OBS_HEAD: PolicyFeature(type=FeatureType.VISUAL, shape=(3, size, size)),
+        OBS_WRIST: PolicyFeature(type=FeatureType.VISUAL, shape=(3, size, size)),
+        OBS_STATE: PolicyFeature(type=FeatureType.STATE, shape=(31,)),
+    }
+    lcfg = ACTConfig(
+        input_features=feats,
+        output_features={ACTION: PolicyFeature(type=FeatureType.ACTION, shape=(31,))},
+        chunk_size=k,
+        n_action_steps=k,
+        vision_backbone="resnet18",
+        pretrained_backbone_weights=None,
+        dim_model=cfg["dim_model"],
+        n_heads=cfg["n_heads"],
+        dim_feedforward=cfg["dim_feedforward"],
+        n_encoder_layers=cfg["n_encoder_layers"],
+        n_decoder_layers=cfg["n_decoder_layers"],
+        n_vae_encoder_layers=cfg["n_vae_encoder_layers"],
+        latent_dim=cfg["latent_dim"],
+        dropout=cfg["dropout"],
+        kl_weight=cfg["kl_weight"],
+        use_vae=True,
+        device="cpu",
+        normalization_mapping={
+            "VISUAL": NormalizationMode.IDENTITY,
+            "STATE": NormalizationMode.IDENTITY,
+            "ACTION": NormalizationMode.IDENTITY,
+        },
+    )
+    return ACTPolicy(lcfg)
+
+
+def bench_train(args) -> list[dict]:
+    """Train-step samples/s: our ACT (resnet18) vs lerobot's ACTPolicy, matched, on one synthetic batch."""
+    rows = []
+    torch.set_num_threads(args.train_threads)
+    size, b = args.train_size, args.train_batch
+    cfg = cpu_config("act")
+    cfg.update(backbone="resnet18", dim_model=args.train_dim, dim_feedforward=args.train_ff)
+    k = cfg["chunk_size"]
+    batch = synthetic_batch(b, k, size)
+    lb = {
+        key: (v.float() / 255.0 if v.dtype == torch.uint8 else v) for key, v in batch.items() if key != TASK
+    }
+    lb[TASK] = batch[TASK]
+    torch.manual_seed(0)
+    ours = make_policy(cfg, unit_normalization(), PolicyFeatures(("head", "wrist"), (size, size))).train()
+    theirs = lerobot_act(cfg, size, k).train()
+    # lerobot's preset optimizer is torch's default AdamW (foreach); ours also with the fused CPU kernel.
+    # The runs are interleaved step by step so that a change in machine load hits all of them alike.
+    runs = []
+    for label, model, data, fused in (
+        ("ours", ours, batch, False),
+        ("ours", ours, batch, True),
+        ("lerobot", theirs, lb, False),
+    ):
+        for autocast in args.train_autocast:
+            params = [p for p in model.parameters() if p.requires_grad]
+            opt = torch.optim.AdamW(params, lr=1e-5, fused=fused or None)
+            runs.append(
+                {
+                    "label": label,
+                    "model": model,
+                    "data": data,
+                    "fused": fused,
+                    "autocast": autocast,
+                    "opt": opt,
+                    "wall": [],
+                    "cpu": [],
+                }
+            )
+    for i in range(args.train_warmup + args.train_iters):
+        for r in runs:
+            c, t = time.process_time(), time.perf_counter()
+            with torch.autocast("cpu", dtype=torch.bfloat16, enabled=r["autocast"]):
+                out = r["model"](r["data"])
+            loss = out["loss"] if isinstance(out, dict) else out[0]
+            r["opt"].zero_grad(set_to_none=True)
+            loss.backward()
+            r["opt"].step()
+            if i >= args.train_warmup:
+                r["wall"].append(time.perf_counter() - t)
+                r["cpu"].append(time.process_time() - c)
+    for r in runs:
+        wall, cpu = statistics.median(r["wall"]), statistics.median(r["cpu"])
+        row = {
+            "model": r["label"],
+            "fused_adamw": r["fused"],
+            "bf16_autocast": r["autocast"],
+            "params": sum(p.numel() for p in r["model"].parameters()),
+            "step_s": wall,
+            "step_cpu_s": cpu,
+            "samples_per_s": b / wall,
+            "samples_per_cpu_s": b / cpu,
+            "batch": b,
+            "image_size": size,
+            "dim_model": args.train_dim,
+            "threads": args.train_threads,
+        }
+        rows.append(row)
+        print(json.dumps(row), flush=True)
+    return rows
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--policies", nargs="+", default=list(POLICIES), choices=list(POLICIES))
+    p.add_argument("--sizes", nargs="+", type=int, default=[64, 128])
+    p.add_argument("--threads", nargs="+", type=int, default=[1, 2])
+    p.add_argument("--iters", type=int, default=200)
+    p.add_argument("--warmup", type=int, default=20)
+    p.add_argument("--no-int8", action="store_true")
+    p.add_argument("--no-latency", action="store_true")
+    p.add_argument("--train-compare", action="store_true")
+    p.add_argument("--train-size", type=int, default=64)
+    p.add_argument("--train-batch", type=int, default=8)
+    p.add_argument("--train-dim", type=int, default=512)
+    p.add_argument("--train-ff", type=int, default=3200)
+    p.add_argument("--train-iters", type=int, default=10)
+    p.add_argument("--train-warmup", type=int, default=3)
+    p.add_argument("--train-threads", type=int, default=os.cpu_count() or 1)
+    p.add_argument(
+        "--train-autocast", nargs="+", type=int, default=[0, 1], help="0 = fp32, 1 = bf16 autocast"
+    )
+    p.add_argument("--out", type=Path, default=None, help="write the results as JSON here")
+    args = p.parse_args()
+    args.train_autocast = [bool(a) for a in args.train_autocast]
+    torch.set_flush_denormal(True)
+
+    from rich.console import Console
+    from rich.table import Table
+
+    result = {
+        "machine": {
+            "cpus": os.cpu_count(),
+            "torch": torch.__version__,
+            "cpu": next(
+                (ln.split(":", 1)[1].strip() for ln in open("/proc/cpuinfo") if ln.startswith("model name")),
+                "?",
+            ),
+        }
+    }
+    console = Console()
+    if not args.no_latency:
+        rows = result["latency"] = bench_latency(args)
+        t = Table(title="Batch-1 CPU inference latency, ms (LearnedPolicy.predict_chunk)")
+        cols = (
+            "policy",
+            "image",
+            "thr",
+            "params",
+            "fp32 p50",
+            "fp32 p95",
+            "fp32 cpu p50",
+            "int8 p50",
+            "int8 p95",
+            "int8 cpu p50",
+            "int8 x (wall)",
+            "int8 x (cpu)",
+        )
+        for c in cols:
+            t.add_column(c, justify="right")
+        nan = float("nan")
+        for r in rows:
+            t.add_row(
+                r["policy"],
+                str(r["image_size"]),
+                str(r["threads"]),
+                f"{r['params'] / 1e6:.2f}M",
+                f"{r['fp32_p50_ms']:.2f}",
+                f"{r['fp32_p95_ms']:.2f}",
+                f"{r['fp32_cpu_p50_ms']:.2f}",
+                f"{r.get('int8_p50_ms', nan):.2f}",
+                f"{r.get('int8_p95_ms', nan):.2f}",
+                f"{r.get('int8_cpu_p50_ms', nan):.2f}",
+                f"{r.get('int8_speedup_p50', nan):.2f}",
+                f"{r.get('int8_speedup_cpu_p50', nan):.2f}",
+            )
+        console.print(t)
+    if args.train_compare:
+        rows = result["train"] = bench_train(args)
+        t = Table(title="ACT train step (forward+backward+AdamW), model only, matched architecture")
+        for c in (
+            "model",
+            "fused AdamW",
+            "bf16",
+            "params",
+            "step s",
+            "cpu s",
+            "samples/s",
+            "x lerobot",
+            "x (cpu)",
+        ):
+            t.add_column(c, justify="right")
+        base = next((r for r in rows if r["model"] == "lerobot" and not r["bf16_autocast"]), None)
+        for r in rows:
+            t.add_row(
+                r["model"],
+                str(r["fused_adamw"]),
+                str(r["bf16_autocast"]),
+                f"{r['params'] / 1e6:.1f}M",
+                f"{r['step_s']:.3f}",
+                f"{r['step_cpu_s']:.3f}",
+                f"{r['samples_per_s']:.1f}",
+                f"{r['samples_per_s'] / base['samples_per_s']:.2f}" if base else "-",
+                f"{r['samples_per_cpu_s'] / base['samples_per_cpu_s']:.2f}" if base else "-",
+            )
+        console.print(t)
+    if args.out:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        tmp = args.out.with_name(args.out.name + ".tmp")
+        tmp.write_text(json.dumps(result, indent=1))
+        tmp.replace(args.out)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,1 @@
+"""ACT: chunked CVAE transformer policy."""

@@ -1,0 +1,304 @@
+"""Checkpoints: safetensors weights + YAML config + JSON normalization/meta; never pickle.
+
+Layout of ``<checkpoints_dir>/<step:06d>/``:
+
+- ``model.safetensors``: the policy's state dict (frozen text encoders are not included: they load from
+  their packages);
+- ``config.yaml``: ``name`` + every field of the policy's config dataclass (enough to rebuild it);
+- ``normalization.json``: :class:`~vla.policies.normalize.Normalization` (radians);
+- ``meta.json``: ``{"format", "step", "policy", "features": {cameras, image_size, state_dim, action_dim},
+  "num_params", **extra_meta}``;
+- optionally ``train_state.safetensors`` + ``train_state.json``: optimizer/scheduler/RNG state flattened by
+  :func:`state_dict_to_safetensors`.
+
+Each step directory is written into a temporary directory and renamed into place; ``<checkpoints_dir>/last``
+is a relative symlink replaced atomically, so a crash never leaves a half-written checkpoint.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import uuid
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+import yaml
+from torch import Tensor
+
+from vla.errors import DataError, VLAError
+from vla.policies.base import PolicyFeatures, VLAPolicy
+from vla.policies.normalize import Normalization
+
+FORMAT = "vla.checkpoint/1"
+MODEL_FILE = "model.safetensors"
+CONFIG_FILE = "config.yaml"
+NORM_FILE = "normalization.json"
+META_FILE = "meta.json"
+TRAIN_STATE_FILE = "train_state.safetensors"
+TRAIN_META_FILE = "train_state.json"
+LAST = "last"
+
+
+def step_dir_name(step: int) -> str:
+    """``30`` -> ``000030``."""
+    return f"{int(step):06d}"
+
+
+# ---------------------------------------------------------------- nested state <-> safetensors + JSON
+def state_dict_to_safetensors(obj: Any) -> tuple[dict[str, Tensor], Any]:
+    """Flatten a nested object (dicts with any keys, lists, tuples, tensors, numpy arrays, python scalars
+    and strings: e.g. an optimizer's or scheduler's ``state_dict()`` or RNG states) into
+    (tensors for ``safetensors.torch.save_file``, a JSON-able structure referring to them by key)."""
+    tensors: dict[str, Tensor] = {}
+
+    def _unique(key: str) -> str:
+        while key in tensors:
+            key += "_"
+        return key
+
+    def enc(x: Any, path: str) -> Any:
+        if isinstance(x, Tensor):
+            key = _unique(path or "root")
+            tensors[key] = x.detach().cpu().contiguous().clone()
+            return {"__tensor__": key}
+        if isinstance(x, np.ndarray):
+            key = _unique(path or "root")
+            a = np.ascontiguousarray(x)
+            tensors[key] = torch.from_numpy(a.view(np.uint8).reshape(-1).copy())
+            return {"__ndarray__": key, "dtype": a.dtype.str, "shape": list(a.shape)}
+        if isinstance(x, np.generic):
+            return enc(x.item(), path)
+        if isinstance(x, bool) or x is None or isinstance(x, (int, float, str)):
+            return x
+        if isinstance(x, tuple):
+            return {"__tuple__": [enc(v, f"{path}.{i}") for i, v in enumerate(x)]}
+        if isinstance(x, list):
+            return [enc(v, f"{path}.{i}") for i, v in enumerate(x)]
+        if isinstance(x, dict):
+            if all(isinstance(k, str) and not k.startswith("__") for k in x):
+                return {k: enc(v, f"{path}.{k}" if path else k) for k, v in x.items()}
+            return {
+                "__dict__": [
+                    [enc(k, f"{path}.k{i}"), enc(v, f"{path}.{i}")] for i, (k, v) in enumerate(x.items())
+                ]
+            }
+        raise VLAError(f"cannot store a {type(x).__name__} at '{path}' in a safetensors train state")
+
+    return tensors, enc(obj, "")
+
+
+def state_dict_from_safetensors(tensors: dict[str, Tensor], meta: Any) -> Any:
+    """Inverse of :func:`state_dict_to_safetensors`."""
+
+    def dec(x: Any) -> Any:
+        if isinstance(x, list):
+            return [dec(v) for v in x]
+        if isinstance(x, dict):
+            if "__tensor__" in x:
+                return tensors[x["__tensor__"]]
+            if "__ndarray__" in x:
+                raw = tensors[x["__ndarray__"]].numpy()
+                return raw.view(np.dtype(x["dtype"])).reshape(x["shape"]).copy()
+            if "__tuple__" in x:
+                return tuple(dec(v) for v in x["__tuple__"])
+            if "__dict__" in x:
+                return {_hashable(dec(k)): dec(v) for k, v in x["__dict__"]}
+            return {k: dec(v) for k, v in x.items()}
+        return x
+
+    try:
+        return dec(meta)
+    except KeyError as e:
+        raise DataError(f"train state refers to a missing tensor {e}: the checkpoint is corrupt") from None
+
+
+def _hashable(k: Any) -> Any:
+    return tuple(_hashable(v) for v in k) if isinstance(k, (list, tuple)) else k
+
+
+# ---------------------------------------------------------------- writing
+def _write_text(path: Path, text: str) -> None:
+    with open(path, "w") as f:
+        f.write(text)
+        f.flush()
+        os.fsync(f.fileno())
+
+
+def _replace_dir(tmp: Path, final: Path) -> None:
+    """Move ``tmp`` to ``final``; an existing ``final`` is moved aside first and deleted after."""
+    old = None
+    if final.exists() or final.is_symlink():
+        old = final.with_name(f".old-{final.name}-{uuid.uuid4().hex[:8]}")
+        os.replace(final, old)
+    os.replace(tmp, final)
+    if old is not None:
+        if old.is_symlink() or old.is_file():
+            old.unlink()
+        else:
+            shutil.rmtree(old, ignore_errors=True)
+
+
+def _point_last(checkpoints_dir: Path, name: str) -> None:
+    last = checkpoints_dir / LAST
+    tmp = checkpoints_dir / f".last-{uuid.uuid4().hex[:8]}"
+    os.symlink(name, tmp)
+    if last.exists() and not last.is_symlink():
+        _replace_dir(tmp, last)
+    else:
+        os.replace(tmp, last)
+
+
+def save_checkpoint(
+    checkpoints_dir: str | Path,
+    model: VLAPolicy,
+    *,
+    step: int,
+    extra_meta: dict[str, Any] | None = None,
+    train_state: Any = None,
+    update_last: bool = True,
+) -> Path:
+    """Write ``<checkpoints_dir>/<step:06d>/`` atomically and point ``last`` at it; returns the step dir.
+
+    ``train_state``: anything :func:`state_dict_to_safetensors` takes (e.g. ``{"optimizer":
+    opt.state_dict(), "scheduler": sched.state_dict(), "rng": {...}}``); read back with
+    :func:`load_train_state`. An existing directory for the same step is replaced.
+    """
+    from safetensors.torch import save_file
+
+    if getattr(model, "quantized", None):
+        raise VLAError("a quantized policy cannot be saved: save the float model and quantize after loading")
+    checkpoints_dir = Path(checkpoints_dir)
+    checkpoints_dir.mkdir(parents=True, exist_ok=True)
+    name = step_dir_name(step)
+    tmp = checkpoints_dir / f".tmp-{name}-{os.getpid()}-{uuid.uuid4().hex[:8]}"
+    tmp.mkdir()
+    try:
+        state = {k: v.detach().cpu().contiguous() for k, v in model.state_dict().items()}
+        save_file(state, str(tmp / MODEL_FILE), metadata={"format": "pt", "policy": model.name})
+        _write_text(tmp / CONFIG_FILE, yaml.safe_dump(model.config.to_dict(), sort_keys=False))
+        _write_text(tmp / NORM_FILE, model.normalization.to_json())
+        meta = {
+            "format": FORMAT,
+            "step": int(step),
+            "policy": model.name,
+            "features": model.features.to_dict(),
+            "num_params": model.num_params(),
+            "has_token_head": bool(model.has_token_head),
+            "chunk_size": model.chunk_size,
+            **(extra_meta or {}),
+        }
+        _write_text(tmp / META_FILE, json.dumps(meta, indent=1))
+        if train_state is not None:
+            tensors, tmeta = state_dict_to_safetensors(train_state)
+            save_file(tensors, str(tmp / TRAIN_STATE_FILE), metadata={"format": "pt"})
+            _write_text(tmp / TRAIN_META_FILE, json.dumps(tmeta))
+        final = checkpoints_dir / name
+        _replace_dir(tmp, final)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    if update_last:
+        _point_last(checkpoints_dir, name)
+    return final
+
+
+# ---------------------------------------------------------------- reading
+def resolve_checkpoint_dir(path: str | Path) -> Path:
+    """A step dir (with model.safetensors), checkpoints dir (``last``) or a run dir (``checkpoints/last``)."""
+    p = Path(path)
+    for cand in (p, p / LAST, p / "checkpoints" / LAST):
+        if (cand / MODEL_FILE).is_file() or (cand / META_FILE).is_file():
+            return cand.resolve()
+    if not p.exists():
+        raise DataError(f"checkpoint {p} does not exist")
+    raise DataError(
+        f"{p} is not a checkpoint: expected {MODEL_FILE} there, in {LAST}/ or in checkpoints/{LAST}/"
+    )
+
+
+def _read_json(path: Path) -> Any:
+    try:
+        return json.loads(path.read_text())
+    except FileNotFoundError:
+        raise DataError(f"checkpoint file {path} is missing: the checkpoint is incomplete") from None
+    except (OSError, ValueError, UnicodeDecodeError) as e:
+        raise DataError(f"checkpoint file {path} is corrupt ({type(e).__name__})") from None
+
+
+def read_meta(path: str | Path) -> dict[str, Any]:
+    """``meta.json`` of the checkpoint at ``path`` (see :func:`resolve_checkpoint_dir`)."""
+    d = resolve_checkpoint_dir(path)
+    meta = _read_json(d / META_FILE)
+    if not isinstance(meta, dict) or "policy" not in meta or "features" not in meta:
+        raise DataError(f"checkpoint file {d / META_FILE} lacks 'policy'/'features': not a vla checkpoint")
+    return meta
+
+
+def read_features(path: str | Path) -> PolicyFeatures:
+    """The :class:`PolicyFeatures` a checkpoint was trained for."""
+    d = resolve_checkpoint_dir(path)
+    return PolicyFeatures.from_dict(read_meta(d)["features"], source=str(d / META_FILE))
+
+
+def load_policy(path: str | Path, device: str | torch.device = "cpu") -> VLAPolicy:
+    """Rebuild the policy saved at ``path`` (eval mode, on ``device``) without unpickling anything."""
+    from safetensors import SafetensorError
+    from safetensors.torch import load_file
+
+    from vla.policies.factory import make_policy
+
+    d = resolve_checkpoint_dir(path)
+    meta = read_meta(d)
+    features = PolicyFeatures.from_dict(meta["features"], source=str(d / META_FILE))
+    cfg_path = d / CONFIG_FILE
+    try:
+        cfg = yaml.safe_load(cfg_path.read_text())
+    except FileNotFoundError:
+        raise DataError(f"checkpoint file {cfg_path} is missing: the checkpoint is incomplete") from None
+    except (OSError, yaml.YAMLError, UnicodeDecodeError) as e:
+        raise DataError(f"checkpoint file {cfg_path} is corrupt ({type(e).__name__})") from None
+    if not isinstance(cfg, dict):
+        raise DataError(f"checkpoint file {cfg_path} is not a mapping: the checkpoint is corrupt")
+    norm_path = d / NORM_FILE
+    try:
+        norm = Normalization.from_json(norm_path.read_text(), source=str(norm_path))
+    except FileNotFoundError:
+        raise DataError(f"checkpoint file {norm_path} is missing: the checkpoint is incomplete") from None
+    model = make_policy(cfg, norm, features)
+    weights = d / MODEL_FILE
+    if not weights.is_file():
+        raise DataError(f"checkpoint file {weights} is missing: the checkpoint is incomplete")
+    try:
+        state = load_file(str(weights), device="cpu")
+    except (SafetensorError, OSError, ValueError, RuntimeError) as e:
+        raise DataError(f"checkpoint file {weights} is corrupt ({type(e).__name__}: {str(e)[:80]})") from None
+    try:
+        model.load_state_dict(state, strict=True)
+    except RuntimeError as e:
+        lines = str(e).strip().splitlines()
+        why = lines[1].strip() if len(lines) > 1 else lines[0]
+        raise DataError(f"checkpoint file {weights} does not fit its config.yaml ({why})") from None
+    return model.to(device).eval()
+
+
+def load_train_state(path: str | Path) -> Any | None:
+    """The ``train_state`` object saved with the checkpoint at ``path``, or None if it has none."""
+    from safetensors import SafetensorError
+    from safetensors.torch import load_file
+
+    d = resolve_checkpoint_dir(path)
+    tfile, mfile = d / TRAIN_STATE_FILE, d / TRAIN_META_FILE
+    if not tfile.exists() and not mfile.exists():
+        return None
+    meta = _read_json(mfile)
+    try:
+        tensors = load_file(str(tfile), device="cpu")
+    except FileNotFoundError:
+        raise DataError(f"checkpoint file {tfile} is missing: the checkpoint is incomplete") from None
+    except (SafetensorError, OSError, ValueError, RuntimeError) as e:
+        raise DataError(f"checkpoint file {tfile} is corrupt ({type(e).__name__})") from None
+    return state_dict_from_safetensors(tensors, meta)

@@ -1,0 +1,1 @@
+"""Vision and language encoders shared by all policies."""

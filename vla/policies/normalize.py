@@ -1,0 +1,176 @@
+"""State and action normalization statistics that travel inside every checkpoint.
+
+Built once from a LeRobot dataset's ``meta/stats.json`` (lerobot 0.6.1 writes, per feature, ``min``,
+``max``, ``mean``, ``std``, ``count`` and quantiles ``q01``, ``q10``, ``q50``, ``q90``, ``q99``), stored as
+``normalization.json`` next to the weights and applied inside the policy as registered buffers, so
+evaluation uses exactly the training normalization.
+
+- States (radians) -> ``(x - mean) / std``, with ``std`` floored at ``std_floor`` (radians): joints that
+  never move in the data would otherwise amplify simulator jitter.
+- Actions (radians) -> ``2 (a - low) / (high - low) - 1`` clamped to [-1, 1]; ``low``/``high`` are
+  ``min``/``max`` (``action_norm=minmax``) or ``q01``/``q99`` (``quantile``); a range narrower than
+  ``range_floor`` (radians) is widened symmetrically to it.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vla.errors import DataError
+from vla.keys import ACTION, OBS_STATE
+
+FORMAT = "vla.normalization/1"
+
+
+def _vector(stats: dict, feature: str, key: str, source: str) -> np.ndarray:
+    try:
+        value = stats[feature][key]
+    except (KeyError, TypeError):
+        raise DataError(
+            f"{source} has no '{feature}.{key}' statistic: recompute the dataset statistics (vla convert)"
+        ) from None
+    arr = np.asarray(value, dtype=np.float64).reshape(-1)
+    if arr.size == 0 or not np.all(np.isfinite(arr)):
+        raise DataError(f"{source}: '{feature}.{key}' is empty or not finite")
+    return arr
+
+
+@dataclass
+class Normalization:
+    """Per-DOF statistics (all radians, float32 vectors of length state_dim / action_dim)."""
+
+    state_mean: np.ndarray
+    state_std: np.ndarray
+    action_low: np.ndarray
+    action_high: np.ndarray
+    action_norm: str = "minmax"
+
+    def __post_init__(self) -> None:
+        for name in ("state_mean", "state_std", "action_low", "action_high"):
+            arr = np.asarray(getattr(self, name), dtype=np.float32).reshape(-1)
+            if arr.size == 0 or not np.all(np.isfinite(arr)):
+                raise DataError(f"normalization.{name} is empty or not finite")
+            setattr(self, name, arr)
+        if self.state_mean.shape != self.state_std.shape:
+            raise DataError(
+                f"normalization: state_mean has {self.state_mean.size} vs state_std {self.state_std.size}"
+            )
+        if self.action_low.shape != self.action_high.shape:
+            raise DataError(
+                f"normalization: action_low has {self.action_low.size} entries but action_high "
+                f"{self.action_high.size}"
+            )
+        if np.any(self.state_std <= 0) or np.any(self.action_high <= self.action_low):
+            raise DataError("normalization: state_std must be > 0 and action_high > action_low")
+
+    @property
+    def state_dim(self) -> int:
+        return int(self.state_mean.size)
+
+    @property
+    def action_dim(self) -> int:
+        return int(self.action_low.size)
+
+    @classmethod
+    def from_stats(
+        cls,
+        stats: dict[str, Any],
+        *,
+        action_norm: str = "minmax",
+        std_floor: float = 1e-2,
+        range_floor: float = 1e-2,
+        source: str = "dataset statistics",
+    ) -> Normalization:
+        """Build from parsed LeRobot ``stats.json`` content (``observation.state`` and ``action`` entries)."""
+        if action_norm not in ("minmax", "quantile"):
+            raise DataError(f"action_norm={action_norm!r} is invalid: expected minmax | quantile")
+        mean = _vector(stats, OBS_STATE, "mean", source)
+        std = np.maximum(_vector(stats, OBS_STATE, "std", source), std_floor)
+        lo_key, hi_key = ("min", "max") if action_norm == "minmax" else ("q01", "q99")
+        low = _vector(stats, ACTION, lo_key, source)
+        high = _vector(stats, ACTION, hi_key, source)
+        if low.shape != high.shape:
+            raise DataError(f"{source}: action {lo_key} and {hi_key} have different sizes")
+        centre = 0.5 * (low + high)
+        half = 0.5 * np.maximum(high - low, range_floor)
+        return cls(mean, std, centre - half, centre + half, action_norm)
+
+    @classmethod
+    def from_stats_file(cls, path: str | Path, **kwargs: Any) -> Normalization:
+        """Read a LeRobot ``meta/stats.json`` file; see :meth:`from_stats` for the keyword arguments."""
+        path = Path(path)
+        try:
+            stats = json.loads(path.read_text())
+        except FileNotFoundError:
+            raise DataError(f"{path} not found: is this a LeRobot dataset (meta/stats.json)?") from None
+        except (OSError, ValueError) as e:
+            raise DataError(
+                f"{path} is not readable JSON ({type(e).__name__}): recompute the statistics"
+            ) from None
+        return cls.from_stats(stats, source=str(path), **kwargs)
+
+    @classmethod
+    def from_dataset_root(cls, root: str | Path, **kwargs: Any) -> Normalization:
+        """Read ``<root>/meta/stats.json`` of a LeRobot v3 dataset."""
+        return cls.from_stats_file(Path(root) / "meta" / "stats.json", **kwargs)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "format": FORMAT,
+            "action_norm": self.action_norm,
+            "state_mean": self.state_mean.tolist(),
+            "state_std": self.state_std.tolist(),
+            "action_low": self.action_low.tolist(),
+            "action_high": self.action_high.tolist(),
+        }
+
+    def to_json(self) -> str:
+        """JSON text (float32 values round-trip exactly through Python floats)."""
+        return json.dumps(self.to_dict(), indent=1)
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any], source: str = "normalization") -> Normalization:
+        try:
+            vals = {k: d[k] for k in ("state_mean", "state_std", "action_low", "action_high")}
+            action_norm = str(d.get("action_norm", "minmax"))
+        except (KeyError, TypeError) as e:
+            raise DataError(f"{source} lacks {e}: the checkpoint is incomplete, re-save it") from None
+        for k, v in vals.items():
+            if not isinstance(v, list) or not all(
+                isinstance(x, (int, float)) and math.isfinite(x) for x in v
+            ):
+                raise DataError(f"{source}: '{k}' is not a list of finite numbers")
+        return cls(**vals, action_norm=action_norm)
+
+    @classmethod
+    def from_json(cls, text: str, source: str = "normalization.json") -> Normalization:
+        try:
+            d = json.loads(text)
+        except ValueError:
+            raise DataError(f"{source} is not valid JSON: the checkpoint is corrupt") from None
+        if not isinstance(d, dict):
+            raise DataError(f"{source} is not a JSON object: the checkpoint is corrupt")
+        return cls.from_dict(d, source)
+
+    def normalize_state(self, state: np.ndarray) -> np.ndarray:
+        """numpy helper: radians -> normalized state."""
+        return (np.asarray(state, np.float32) - self.state_mean) / self.state_std
+
+    def normalize_action(self, action: np.ndarray) -> np.ndarray:
+        """numpy helper: radians -> [-1, 1] (clamped)."""
+        a = (
+            2.0 * (np.asarray(action, np.float32) - self.action_low) / (self.action_high - self.action_low)
+            - 1.0
+        )
+        return np.clip(a, -1.0, 1.0)
+
+    def unnormalize_action(self, action: np.ndarray) -> np.ndarray:
+        """numpy helper: [-1, 1] -> radians."""
+        a = np.clip(np.asarray(action, np.float32), -1.0, 1.0)
+        return (a + 1.0) * 0.5 * (self.action_high - self.action_low) + self.action_low

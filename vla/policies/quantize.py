@@ -1,0 +1,29 @@
+"""int8 dynamic quantization for fast batch-1 CPU inference."""
+
+from __future__ import annotations
+
+import copy
+import warnings
+
+import torch
+from torch import nn
+
+from vla.policies.base import VLAPolicy
+
+
+def quantize_dynamic_int8(model: VLAPolicy) -> VLAPolicy:
+    """A CPU copy of ``model`` with every ``nn.Linear`` replaced by a dynamic int8 one (weights int8,
+    activations quantized per call); convolutions, norms and embeddings stay float32. Inference only."""
+    q = copy.deepcopy(model).cpu().eval()
+    engines = torch.backends.quantized.supported_engines
+    for engine in ("x86", "fbgemm", "qnnpack"):
+        if engine in engines:
+            torch.backends.quantized.engine = engine
+            break
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        torch.ao.quantization.quantize_dynamic(q, {nn.Linear}, dtype=torch.qint8, inplace=True)
+    for p in q.parameters():
+        p.requires_grad_(False)
+    q.quantized = "int8"
+    return q

@@ -1,0 +1,1 @@
+"""Tiny TinyVLA-like policy for tests and the CPU demo."""

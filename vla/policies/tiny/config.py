@@ -1,0 +1,69 @@
+"""Configuration of the tiny TinyVLA-like policy (small conv encoder, state MLP, hashed instruction, MLP)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+from vla.policies.config import PolicyConfig, _as_tuple, _check, _positive_int
+
+HEADS = ("continuous", "tokens")
+
+
+@dataclass
+class TinyConfig(PolicyConfig):
+    """Tiny-policy fields on top of the common ones.
+
+    head: ``continuous`` (L1 on the normalized chunk) or ``tokens`` (256-bin classification per step and DOF).
+    channels: output channels of the shared stride-2 conv stages applied to every camera.
+    keypoints: spatial-softmax keypoints per camera (each gives an expected (x, y) in [-1, 1] image coords).
+    state_hidden, lang_dim: widths of the state MLP and of the instruction embedding.
+    hidden_dim, n_layers: the fused MLP trunk.
+    token_dim: per-(step, DOF) code size of the factorized token head (``head=tokens``).
+    n_bins, label_smoothing: as in the token policy.
+    dropout: dropout in the trunk.
+    """
+
+    name: ClassVar[str] = "tiny"
+
+    head: str = "continuous"
+    channels: tuple[int, ...] = (16, 32, 64, 64)
+    keypoints: int = 32
+    state_hidden: int = 64
+    lang_dim: int = 64
+    hidden_dim: int = 256
+    n_layers: int = 2
+    token_dim: int = 16
+    n_bins: int = 256
+    label_smoothing: float = 0.0
+    dropout: float = 0.0
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        _check(self.head in HEADS, "head", self.head, " | ".join(HEADS))
+        self.channels = _as_tuple(self.channels, "channels", int)
+        _check(
+            len(self.channels) > 0 and all(c > 0 for c in self.channels),
+            "channels",
+            self.channels,
+            "a non-empty list of positive ints",
+        )
+        _positive_int(self, "keypoints", "state_hidden", "lang_dim", "hidden_dim", "n_layers", "token_dim")
+        _check(
+            isinstance(self.n_bins, int) and not isinstance(self.n_bins, bool) and 2 <= self.n_bins <= 65536,
+            "n_bins",
+            self.n_bins,
+            "an integer in [2, 65536]",
+        )
+        _check(
+            isinstance(self.label_smoothing, (int, float)) and 0 <= self.label_smoothing < 1,
+            "label_smoothing",
+            self.label_smoothing,
+            "0 <= x < 1",
+        )
+        _check(
+            isinstance(self.dropout, (int, float)) and 0 <= self.dropout < 1,
+            "dropout",
+            self.dropout,
+            "0 <= x < 1",
+        )

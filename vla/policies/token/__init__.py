@@ -1,0 +1,1 @@
+"""Action-token policy: discretized classification head over the ACT transformer."""

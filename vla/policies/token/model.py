@@ -1,0 +1,76 @@
+"""Action-token policy: ACT's encoders and transformer with parallel classification heads.
+
+Each DOF of the normalized action ([-1, 1]) is discretized into ``n_bins`` (256) equal bins. The decoder's
+k query features (B, k, D) feed one linear layer to k x 31 x 256 logits: one categorical distribution per
+chunk step and DOF, all predicted in parallel. Loss: cross-entropy on unpadded steps. Actions are the bin
+centres of argmax tokens (``predict_chunk``) or of tokens sampled with a temperature (``sample``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import torch
+import torch.nn.functional as F
+from torch import Tensor, nn
+
+from vla.policies.base import PolicyFeatures, TokenHeadMixin, VLAPolicy
+from vla.policies.core import ObservationTransformer
+from vla.policies.normalize import Normalization
+from vla.policies.token.config import TokenConfig
+from vla.policies.tokens import discretize, undiscretize
+
+
+def token_loss(
+    logits: Tensor, target_norm: Tensor, valid: Tensor, n_bins: int, label_smoothing: float = 0.0
+) -> dict[str, Tensor]:
+    """Cross-entropy of logits (B, k, A, n_bins) against the bins of target (B, k, A) on valid steps (B, k).
+
+    Returns ``loss`` (mean CE over valid steps and DOFs), ``accuracy`` (argmax == target bin) and ``l1``
+    (|bin centre of argmax - target|, normalized units), the last two detached.
+    """
+    target = discretize(target_norm, n_bins)
+    b, k, a, nb = logits.shape
+    ce = F.cross_entropy(
+        logits.float().reshape(-1, nb), target.reshape(-1), reduction="none", label_smoothing=label_smoothing
+    ).view(b, k, a)
+    w = valid.unsqueeze(-1).float()
+    denom = (valid.sum().clamp_min(1) * a).float()
+    loss = (ce * w).sum() / denom
+    with torch.no_grad():
+        pred = logits.argmax(-1)
+        acc = ((pred == target).float() * w).sum() / denom
+        l1 = ((undiscretize(pred, n_bins) - target_norm).abs() * w).sum() / denom
+    return {"loss": loss, "ce": loss.detach(), "accuracy": acc, "l1": l1}
+
+
+class TokenPolicy(TokenHeadMixin, VLAPolicy):
+    """Discretized-action transformer policy (``has_token_head = True``)."""
+
+    name = "token"
+
+    def __init__(self, config: TokenConfig, normalization: Normalization, features: PolicyFeatures) -> None:
+        super().__init__(config, normalization, features)
+        self.config: TokenConfig = config
+        self.n_bins = config.n_bins
+        self.core = ObservationTransformer(config, features, n_extra_tokens=0)
+        self.head = nn.Linear(config.dim_model, features.action_dim * config.n_bins)
+        nn.init.normal_(self.head.weight, std=0.01)
+        nn.init.zeros_(self.head.bias)
+
+    def backbone_parameters(self) -> list[nn.Parameter]:
+        return list(self.core.vision.backbones.parameters())
+
+    def token_logits(self, batch_obs: Mapping[str, Any]) -> Tensor:
+        """(B, k, action_dim, n_bins) logits."""
+        feats = self.core(self, batch_obs)
+        b, k, _ = feats.shape
+        return self.head(feats).view(b, k, self.action_dim, self.n_bins)
+
+    def forward(self, batch: Mapping[str, Any]) -> dict[str, Tensor]:
+        target, valid = self.batch_targets(batch)
+        return token_loss(self.token_logits(batch), target, valid, self.n_bins, self.config.label_smoothing)
+
+    def _predict_normalized(self, batch: Mapping[str, Any]) -> Tensor:
+        return undiscretize(self.token_logits(batch).argmax(-1), self.n_bins)

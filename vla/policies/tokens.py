@@ -1,0 +1,50 @@
+"""Discretization of normalized actions into per-DOF bins (action tokens).
+
+Normalized actions lie in [-1, 1] (see :mod:`vla.policies.normalize`). ``n_bins`` equal bins cover that
+range; a value maps to the bin containing it and a token maps back to its bin centre, so the round trip
+error is at most half a bin width, ``1 / n_bins`` in normalized units.
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import Tensor
+
+
+def discretize(action_norm: Tensor, n_bins: int) -> Tensor:
+    """Normalized actions (any shape, values clamped to [-1, 1]) -> int64 tokens in [0, n_bins)."""
+    x = (action_norm.float().clamp(-1.0, 1.0) + 1.0) * (0.5 * n_bins)
+    return x.floor().long().clamp_(0, n_bins - 1)
+
+
+def undiscretize(tokens: Tensor, n_bins: int) -> Tensor:
+    """int64 tokens -> normalized bin centres ``-1 + (t + 0.5) * 2 / n_bins`` (float32)."""
+    return (tokens.float() + 0.5) * (2.0 / n_bins) - 1.0
+
+
+def sample_tokens(
+    logits: Tensor, temperature: float, generator: torch.Generator | None = None
+) -> tuple[Tensor, Tensor]:
+    """Draw tokens from ``logits`` (..., n_bins) and return (tokens, log-probs of the drawn tokens).
+
+    ``temperature == 0``: argmax, log-probs under the temperature-1 distribution.
+    ``temperature > 0``: tokens ~ softmax(logits / T); log-probs under that same distribution.
+    """
+    if temperature < 0:
+        raise ValueError(f"temperature must be >= 0, got {temperature}")
+    logits = logits.float()
+    if temperature == 0:
+        tokens = logits.argmax(dim=-1)
+        logp = torch.log_softmax(logits, dim=-1)
+    else:
+        logp = torch.log_softmax(logits / temperature, dim=-1)
+        flat = logp.reshape(-1, logp.shape[-1]).exp()
+        tokens = torch.multinomial(flat, 1, generator=generator).view(logp.shape[:-1])
+    return tokens, logp.gather(-1, tokens.unsqueeze(-1)).squeeze(-1)
+
+
+def token_log_probs(logits: Tensor, tokens: Tensor, temperature: float = 1.0) -> Tensor:
+    """Differentiable log-probs of ``tokens`` under softmax(logits / T) (T == 0 is treated as 1)."""
+    t = 1.0 if temperature == 0 else float(temperature)
+    logp = torch.log_softmax(logits.float() / t, dim=-1)
+    return logp.gather(-1, tokens.long().unsqueeze(-1)).squeeze(-1)
