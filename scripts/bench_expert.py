@@ -1,0 +1,169 @@
+#!/usr/bin/env python
+"""Benchmark the analytic expert: success per task and condition, failure modes, IK cost per tick.
+
+Physics only (no cameras). Episode i of a task uses seed ``seed + i``; every task gets the same seeds.
+Runs through the shared rollout pool (``vla.rollout.workers.run_jobs``, spawn workers), so it measures
+the same loop that ``vla collect`` runs.
+
+    MENAGERIE_ROOT=../shared/menagerie .venv/bin/python scripts/bench_expert.py \
+        --episodes 50 --conditions nominal randomized --workers 2 --out bench_expert.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from collections import defaultdict
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+os.environ.setdefault("LP_NUM_THREADS", "0")
+
+ALL_TASKS = ["pick_red_cup", "pick_blue_box", "pick_green_bottle", "move_cup_left", "move_box_right"]
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--tasks", nargs="+", default=ALL_TASKS)
+    p.add_argument("--episodes", type=int, default=50, help="episodes per task and condition")
+    p.add_argument("--conditions", nargs="+", default=["nominal", "randomized"])
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--out", type=Path, default=None, help="write the per-episode rows and summary as JSON")
+    p.add_argument("--no-progress", action="store_true")
+    args = p.parse_args(argv)
+
+    from rich.console import Console
+    from rich.table import Table
+
+    from vla.errors import VLAError
+    from vla.rollout.workers import EpisodeJob, PolicySpec, RolloutSpec, run_jobs
+    from vla.sim.config import SimConfig
+    from vla.sim.randomization import load_condition
+    from vla.sim.robots import load_robot
+    from vla.sim.tasks import load_task
+
+    console = Console()
+    if args.episodes < 1 or args.workers < 1:
+        console.print("error: --episodes and --workers must be >= 1")
+        return 2
+    try:
+        tasks = {name: load_task(name) for name in args.tasks}
+        conditions = {name: load_condition(name) for name in args.conditions}
+        robot = load_robot("g1_fixed")
+    except VLAError as e:
+        console.print(f"error: {e}")
+        return 2
+
+    rows: list[dict] = []
+    summary: dict = {}
+    for cname, cond in conditions.items():
+        spec = RolloutSpec(
+            sim=SimConfig(cameras=[]),
+            robot=robot,
+            task=load_task("all"),
+            condition=cond,
+            policy=PolicySpec("expert"),
+            render=False,
+        )
+        jobs = [
+            EpisodeJob(index=k * args.episodes + i, seed=args.seed + i, task=t)
+            for k, t in enumerate(tasks.values())
+            for i in range(args.episodes)
+        ]
+        t0 = time.perf_counter()
+        results = run_jobs(spec, jobs, workers=args.workers, progress=not args.no_progress, description=cname)
+        wall = time.perf_counter() - t0
+        per_task: dict[str, list] = defaultdict(list)
+        for r in results:
+            ps = r.policy_stats
+            row = {
+                "condition": cname,
+                "task": r.task,
+                "seed": r.seed,
+                "success": r.success,
+                "steps": r.steps,
+                "failure_mode": r.failure_mode,
+                "expert_failure": ps.get("failure"),
+                "grasp_attempts": ps.get("grasp_attempts"),
+                "retried": ps.get("retried"),
+                "ik_ms_per_tick": ps.get("ik_ms_per_tick"),
+                "env_ms_per_step": 1000.0 * r.timings.get("env", 0.0) / max(r.steps, 1),
+                "events": r.events,
+            }
+            rows.append(row)
+            per_task[r.task].append(row)
+        table = Table(
+            title=f"expert, condition {cname} ({args.episodes} episodes per task, {wall:.0f} s wall)"
+        )
+        for col in (
+            "task",
+            "success",
+            "rate",
+            "retried",
+            "failures",
+            "other objects disturbed",
+            "IK ms/tick",
+        ):
+            table.add_column(col)
+        summary[cname] = {}
+        for name in tasks:
+            rs = per_task.get(name, [])
+            k = sum(r["success"] for r in rs)
+            fails: dict[str, list[int]] = defaultdict(list)
+            for r in rs:
+                if not r["success"]:
+                    label = str(r["failure_mode"]) + (
+                        f" ({r['expert_failure']})" if r["expert_failure"] else ""
+                    )
+                    fails[label].append(r["seed"])
+            disturbed = sum(1 for r in rs if any(r["events"].values()))
+            retried = sum(1 for r in rs if r["retried"])
+            ik = sum(r["ik_ms_per_tick"] for r in rs) / max(len(rs), 1)
+            fail_seeds = [r["seed"] for r in rs if not r["success"]]
+            summary[cname][name] = {
+                "episodes": len(rs),
+                "successes": k,
+                "rate": k / max(len(rs), 1),
+                "retried": retried,
+                "failures": {m: len(v) for m, v in fails.items()},
+                "failed_seeds": fail_seeds,
+                "disturbed_other_objects": disturbed,
+                "ik_ms_per_tick": ik,
+            }
+            table.add_row(
+                name,
+                f"{k}/{len(rs)}",
+                f"{100.0 * k / max(len(rs), 1):.0f}%",
+                str(retried),
+                "; ".join(f"{m}: seeds {seeds}" for m, seeds in fails.items()) or "-",
+                str(disturbed),
+                f"{ik:.3f}",
+            )
+        all_ik = [r["ik_ms_per_tick"] for r in rows if r["condition"] == cname]
+        all_env = [r["env_ms_per_step"] for r in rows if r["condition"] == cname]
+        summary[cname]["_timing"] = {
+            "wall_s": wall,
+            "ik_ms_per_tick_mean": sum(all_ik) / len(all_ik),
+            "env_ms_per_step_mean": sum(all_env) / len(all_env),
+            "workers": args.workers,
+        }
+        console.print(table)
+        console.print(
+            f"{cname}: IK {summary[cname]['_timing']['ik_ms_per_tick_mean']:.3f} ms/tick, physics "
+            f"{summary[cname]['_timing']['env_ms_per_step_mean']:.3f} ms/step (means over episodes; "
+            f"{args.workers} workers on {os.cpu_count()} cores, shared machine)"
+        )
+    if args.out is not None:
+        tmp = args.out.with_name(args.out.name + ".tmp")
+        tmp.write_text(json.dumps({"summary": summary, "episodes": rows}, indent=1))
+        os.replace(tmp, args.out)
+        console.print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
