@@ -1,0 +1,240 @@
+"""ChunkDataset on real LeRobot datasets: chunks and pad masks, the uint8 frame cache, statistics,
+the step sampler, the episode split and augmentation."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import torch
+from bc_data import converted_dataset, lerobot_dataset, shared_dataset
+
+from vla.data.dataset import (
+    AugmentConfig,
+    Augmenter,
+    ChunkDataset,
+    StepSampler,
+    dataset_content_hash,
+    eval_rows,
+    split_episodes,
+)
+from vla.errors import ConfigError, DataError
+
+LENGTHS = [16, 20, 12]
+K = 6
+
+
+@pytest.fixture(scope="module")
+def dataset_dir(tmp_path_factory):
+    return shared_dataset(tmp_path_factory, frames=LENGTHS, size=24)
+
+
+@pytest.fixture(scope="module")
+def ds(dataset_dir, tmp_path_factory):
+    return ChunkDataset(dataset_dir, chunk_size=K, cache_dir=tmp_path_factory.mktemp("cache"), progress=False)
+
+
+@pytest.fixture(scope="module")
+def lerobot_chunks(dataset_dir):
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    return LeRobotDataset(
+        "local/test",
+        root=dataset_dir,
+        video_backend="pyav",
+        return_uint8=True,
+        delta_timestamps={"action": [i / 30 for i in range(K)]},
+    )
+
+
+def test_rows_and_episodes_match_the_dataset(ds):
+    assert ds.num_frames == sum(LENGTHS) and ds.num_episodes == 3
+    assert ds.episode_from.tolist() == [0, 16, 36] and ds.episode_to.tolist() == [16, 36, 48]
+    assert ds.cameras == ("head", "wrist") and ds.image_size == (24, 24)
+    assert ds.states.shape == (48, 31) and ds.actions.dtype == np.float32
+    # The synthetic action at frame t is the state at frame t + 1 (radians), exactly as written to HDF5.
+    np.testing.assert_array_equal(ds.actions[0:15], ds.states[1:16])
+    assert ds.tasks[ds.task_index[20]] == "move the blue box to the right"
+
+
+def test_chunks_and_pad_mask_equal_lerobot_delta_timestamps(ds, lerobot_chunks):
+    rows = np.arange(ds.num_frames)
+    batch = ds.get_batch(rows)
+    assert batch["action"].shape == (48, K, 31) and batch["action_is_pad"].dtype == torch.bool
+    for i in rows:
+        item = lerobot_chunks[int(i)]
+        assert torch.equal(batch["action"][i], item["action"]), i
+        assert torch.equal(batch["action_is_pad"][i], item["action_is_pad"]), i
+        assert batch["task"][i] == item["task"]
+        assert torch.equal(batch["observation.state"][i], item["observation.state"])
+    # Last frame of episode 0 (row 15): only its own step is real; padded steps repeat the last action.
+    assert batch["action_is_pad"][15].tolist() == [False] + [True] * (K - 1)
+    assert torch.equal(batch["action"][15, 1:], batch["action"][15, :1].expand(K - 1, 31))
+    # K steps before the end of episode 1 (row 36 - K): no padding; one later: the last step is padded.
+    assert not batch["action_is_pad"][36 - K].any() and batch["action_is_pad"][36 - K + 1, -1]
+    assert not batch["action_is_pad"][16].any()
+
+
+def test_frame_cache_equals_decoded_frames(ds, lerobot_chunks):
+    for cam in ds.cameras:
+        frames = ds.frames[cam]
+        assert frames.dtype == np.uint8 and frames.shape == (48, 3, 24, 24)
+    for i in range(ds.num_frames):
+        item = lerobot_chunks[i]
+        for cam in ds.cameras:
+            key = f"observation.images.{cam}"
+            assert torch.equal(torch.from_numpy(np.array(ds.frames[cam][i])), item[key]), (cam, i)
+    batch = ds.get_batch([3, 40])
+    assert batch["observation.images.head"].dtype == torch.uint8
+    assert batch["observation.images.head"].shape == (2, 3, 24, 24)
+
+
+def test_frame_cache_is_reused_and_keyed_by_content(dataset_dir, tmp_path):
+    first = ChunkDataset(dataset_dir, chunk_size=K, cache_dir=tmp_path, progress=False)
+    files = sorted(first.cache_dir.glob("*.npy"))
+    assert [f.name for f in files] == ["head.npy", "wrist.npy"]
+    stamps = [f.stat().st_mtime_ns for f in files]
+    second = ChunkDataset(dataset_dir, chunk_size=K, cache_dir=tmp_path, progress=False)
+    assert second.cache_dir == first.cache_dir
+    assert [f.stat().st_mtime_ns for f in files] == stamps  # mapped, not rebuilt
+    assert not any(p.name.startswith(".") for p in first.cache_dir.iterdir())  # no temp leftovers
+    # Ranks other than 0 only map: a missing cache is an error there, never a second decode.
+    with pytest.raises(DataError, match="frame cache"):
+        ChunkDataset(
+            dataset_dir, chunk_size=K, cache_dir=tmp_path / "empty", progress=False, build_cache=False
+        )
+    assert dataset_content_hash(dataset_dir, ("head",)) != dataset_content_hash(
+        dataset_dir, ("head", "wrist")
+    )
+
+
+def test_png_image_datasets_are_cached_too(tmp_path):
+    root = converted_dataset(tmp_path, episodes=2, frames=5, size=16, images="png")
+    ds = ChunkDataset(root, chunk_size=3, cache_dir=tmp_path / "cache", progress=False)
+    from vla.data.episodes import read_episode
+
+    ep = read_episode(tmp_path / "raw" / "episode_000001.hdf5")
+    np.testing.assert_array_equal(ds.frames["wrist"][5:10], ep.images["wrist"].transpose(0, 3, 1, 2))
+
+
+def test_normalization_from_dataset_statistics(ds, dataset_dir):
+    from vla.policies.normalize import Normalization
+
+    stats = json.loads((dataset_dir / "meta" / "stats.json").read_text())
+    norm = Normalization.from_stats(ds.stats, action_norm="minmax")
+    np.testing.assert_allclose(norm.state_mean, ds.states.mean(0), atol=1e-5)
+    np.testing.assert_allclose(np.maximum(ds.states.std(0), 1e-2), norm.state_std, rtol=1e-4)
+    np.testing.assert_allclose(norm.action_low, ds.actions.min(0), atol=1e-6)
+    np.testing.assert_allclose(norm.action_high, ds.actions.max(0), atol=1e-6)
+    q = Normalization.from_stats(ds.stats, action_norm="quantile")
+    np.testing.assert_allclose(q.action_low, stats["action"]["q01"], atol=1e-6)
+    np.testing.assert_allclose(q.action_high, stats["action"]["q99"], atol=1e-6)
+    assert np.all(q.action_low >= norm.action_low - 1e-6) and np.all(q.action_high <= norm.action_high + 1e-6)
+
+
+def test_step_sampler_is_a_pure_function_of_seed_and_step():
+    pool = np.arange(100, 137)
+    a = StepSampler(pool, batch_size=8, seed=3)
+    b = StepSampler(pool, batch_size=8, seed=3)
+    for step in (5, 0, 9, 5):
+        np.testing.assert_array_equal(a.rows(step), b.rows(step))
+    assert not np.array_equal(a.rows(1), StepSampler(pool, batch_size=8, seed=4).rows(1))
+    # An epoch visits every frame exactly once (37 frames = 4 steps of 8 + 5 of the next).
+    seen = np.concatenate([a.rows(s) for s in range(4)] + [a.global_rows(4)[:5]])
+    assert sorted(seen.tolist()) == pool.tolist()
+    # DDP: ranks take disjoint slices that make up the single-process global batch of the same step.
+    ranks = [StepSampler(pool, batch_size=4, seed=3, world_size=2, rank=r) for r in range(2)]
+    for step in range(6):
+        both = np.concatenate([r.rows(step) for r in ranks])
+        np.testing.assert_array_equal(both, a.rows(step))
+
+
+def test_episode_split_is_deterministic_and_disjoint():
+    train, val = split_episodes(20, 3, seed=7)
+    train2, val2 = split_episodes(20, 3, seed=7)
+    assert train.tolist() == train2.tolist() and val.tolist() == val2.tolist()
+    assert len(val) == 3 and not set(train) & set(val) and sorted([*train, *val]) == list(range(20))
+    assert split_episodes(20, 3, seed=8)[1].tolist() != val.tolist()
+    with pytest.raises(ConfigError, match="val_episodes"):
+        split_episodes(2, 2, seed=0)
+    rows = eval_rows(np.arange(1000), 10)
+    assert len(rows) == 10 and rows[0] == 0 and rows[-1] == 999
+
+
+def test_random_shift_moves_images_with_replicated_borders():
+    gen = torch.Generator().manual_seed(0)
+    img = torch.randint(0, 256, (6, 3, 12, 10), dtype=torch.uint8, generator=gen)
+    aug = Augmenter(AugmentConfig(shift=3, brightness=0, contrast=0, saturation=0), ["im"])
+    out = aug({"im": img, "task": ["x"] * 6}, torch.Generator().manual_seed(1))
+    again = aug({"im": img}, torch.Generator().manual_seed(1))["im"]
+    assert out["im"].dtype == torch.uint8 and out["im"].shape == img.shape and torch.equal(out["im"], again)
+    assert out["task"] == ["x"] * 6
+    moved = 0
+    for b in range(6):  # each output is the input shifted by some (dy, dx) in [-3, 3]^2, edges replicated
+        match = None
+        for dy in range(-3, 4):
+            for dx in range(-3, 4):
+                rows = np.clip(np.arange(12) + dy, 0, 11)
+                cols = np.clip(np.arange(10) + dx, 0, 9)
+                if torch.equal(img[b][:, rows][:, :, cols], out["im"][b]):
+                    match = (dy, dx)
+        assert match is not None, b
+        moved += match != (0, 0)
+    assert moved >= 4
+
+
+def test_colour_jitter_follows_torchvision_definitions():
+    import torchvision.transforms.v2.functional as F
+
+    img = torch.randint(
+        60, 190, (5, 3, 10, 12), dtype=torch.uint8, generator=torch.Generator().manual_seed(2)
+    )
+    aug = Augmenter(AugmentConfig(shift=0, brightness=0.2, contrast=0.2, saturation=0.2), ["im"])
+    out = aug.augment(img, torch.Generator().manual_seed(5))
+    gen = torch.Generator().manual_seed(5)  # the factors, in the order the augmenter draws them
+    fb, fc, fs = (1 + 0.2 * (torch.rand(5, generator=gen) * 2 - 1) for _ in range(3))
+    for i in range(5):
+        ref = F.adjust_brightness(img[i].float() / 255, float(fb[i]))
+        ref = F.adjust_saturation(F.adjust_contrast(ref, float(fc[i])), float(fs[i]))
+        diff = (ref * 255).round() - out[i].float()
+        assert diff.abs().max() <= 1.0, (i, diff.abs().max())
+
+
+def test_colour_jitter_stays_in_range_and_can_be_switched_off():
+    img = torch.full((4, 3, 8, 8), 128, dtype=torch.uint8)
+    img[:, 0] = 200
+    jitter = Augmenter(AugmentConfig(shift=0, brightness=0.3, contrast=0.3, saturation=0.3), ["im"])
+    out = jitter({"im": img}, torch.Generator().manual_seed(0))["im"]
+    assert out.dtype == torch.uint8 and not torch.equal(out, img)
+    ratio = out.float().mean() / img.float().mean()
+    assert 0.5 < float(ratio) < 1.5
+    off = Augmenter(AugmentConfig(enabled=False), ["im"])
+    batch = {"im": img}
+    assert off(batch, torch.Generator()) is batch
+    with pytest.raises(ConfigError, match="augment.shift"):
+        AugmentConfig(shift=-1)
+
+
+def test_missing_camera_and_non_datasets_are_one_line_errors(tmp_path, dataset_dir):
+    with pytest.raises(DataError, match="no meta/info.json"):
+        ChunkDataset(tmp_path, chunk_size=K)
+    with pytest.raises(DataError, match="no camera 'left'.*head, wrist"):
+        ChunkDataset(dataset_dir, chunk_size=K, cameras=("left",), cache_dir=tmp_path)
+
+
+def test_non_finite_dataset_values_are_refused(tmp_path):
+    root = lerobot_dataset(tmp_path / "odd", cameras=("head",), episodes=1, frames=4)
+    import pyarrow.parquet as pq
+
+    path = next((root / "data").rglob("*.parquet"))
+    table = pq.read_table(path)
+    actions = np.stack(table.column("action").to_pylist()).astype(np.float32)
+    actions[2, 5] = np.nan
+    import pyarrow as pa
+
+    col = pa.FixedSizeListArray.from_arrays(pa.array(actions.reshape(-1)), 31)
+    table = table.set_column(table.schema.get_field_index("action"), "action", col)
+    pq.write_table(table, path)
+    with pytest.raises(DataError, match="action of frame 2 .*not finite"):
+        ChunkDataset(root, chunk_size=3, cache_dir=tmp_path / "cache", progress=False)

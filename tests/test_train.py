@@ -1,0 +1,335 @@
+"""The behavior-cloning trainer end to end on a real LeRobot dataset: overfitting each policy, exact
+resume, checkpoints, NaN stop, refused inputs through the CLI, bf16 autocast and DDP with 2 CPU processes."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+from bc_data import lerobot_dataset, shared_dataset
+from safetensors.torch import load_file
+
+from vla.data.dataset import AugmentConfig, ChunkDataset, split_episodes
+from vla.errors import DataError
+from vla.train.bc import NonFiniteLoss, train
+from vla.train.config import TrainConfig
+from vla.train.logging import WandbConfig
+
+ROOT = Path(__file__).resolve().parents[1]
+VLA = str(ROOT / ".venv" / "bin" / "vla") if (ROOT / ".venv" / "bin" / "vla").exists() else "vla"
+K = 6
+LENGTHS = [16, 20, 12]
+
+# Small versions of the three policies (the CPU configs shrunk so that a test trains in seconds).
+_SMALL = dict(
+    chunk_size=K,
+    dim_model=64,
+    n_heads=4,
+    dim_feedforward=128,
+    n_encoder_layers=2,
+    n_decoder_layers=1,
+    small_cnn_channels=[16, 32, 32],
+    hash_buckets=256,
+    dropout=0.0,
+)
+POLICIES = {
+    "act": dict(name="act", latent_dim=8, n_vae_encoder_layers=1, **_SMALL),
+    "token": dict(name="token", **_SMALL),
+    "tiny": dict(
+        name="tiny", chunk_size=K, channels=[8, 16, 16], keypoints=8, hidden_dim=128, hash_buckets=256
+    ),
+}
+# Overfitting two episodes (the training split of the 3-episode dataset: 32 frames; batch 16, lr 2e-3):
+# (updates, final train loss below, mean |predicted - demonstrated| action over the unpadded chunk
+# steps of the training frames below, radians; the actions span 0.68 rad per joint on average).
+# Losses: act = L1 on [-1, 1]-normalized actions + 10 KL (starts near 4); token = cross-entropy over
+# 256 bins (starts at ln 256 = 5.5); tiny = normalized L1 (starts near 0.4). Measured here: act 0.09 /
+# 0.025 rad, token 1.8 / 0.015 rad, tiny 0.10 / 0.03 rad.
+OVERFIT = {"act": (100, 0.25, 0.06), "token": (150, 2.5, 0.06), "tiny": (120, 0.15, 0.06)}
+
+
+@pytest.fixture(scope="module")
+def dataset(tmp_path_factory):
+    return shared_dataset(tmp_path_factory, frames=LENGTHS, size=24)
+
+
+def make_cfg(dataset: Path, out: Path, policy: str | dict = "tiny", **kw) -> TrainConfig:
+    base = dict(
+        policy=dict(POLICIES[policy] if isinstance(policy, str) else policy),
+        dataset=str(dataset),
+        out=str(out),
+        steps=8,
+        batch_size=8,
+        seed=0,
+        lr=2e-3,
+        warmup_steps=5,
+        chunk_size=K,
+        val_episodes=1,
+        val_every=4,
+        save_every=4,
+        log_every=1,
+        amp="off",
+        device="cpu",
+        threads=1,  # tiny models: one thread is fastest, and robust when other processes share the CPU
+        progress=False,
+        wandb=WandbConfig(mode="disabled"),
+        augment=AugmentConfig(enabled=False),
+    )
+    base.update(kw)
+    return TrainConfig(**base)
+
+
+def metrics(out: Path) -> tuple[list[float], dict[int, float]]:
+    """(train loss of every logged update, {update: validation loss}) from ``<out>/metrics.jsonl``."""
+    rows = [json.loads(line) for line in (out / "metrics.jsonl").read_text().splitlines()]
+    return [r["loss"] for r in rows if "loss" in r], {
+        r["step"]: r["val_loss"] for r in rows if "val_loss" in r
+    }
+
+
+@pytest.mark.parametrize("policy", ["act", "token", "tiny"])
+def test_each_policy_overfits_two_episodes(dataset, tmp_path, policy):
+    from vla.policies.checkpoint import load_policy
+
+    steps, max_loss, max_err = OVERFIT[policy]
+    cfg = make_cfg(
+        dataset,
+        tmp_path / policy,
+        policy,
+        steps=steps,
+        batch_size=16,
+        val_every=0,
+        save_every=0,
+        log_every=10,
+    )
+    result = train(cfg)
+    assert result.step == steps and len(result.losses) == steps
+    assert result.train_loss < max_loss, (policy, result.losses[::10])
+    assert result.train_loss < 0.5 * np.mean(result.losses[:5])
+    assert result.val_loss is not None and np.isfinite(result.val_loss)
+    model = load_policy(tmp_path / policy)
+    ds = ChunkDataset(dataset, chunk_size=K, progress=False)
+    train_eps, _ = split_episodes(ds.num_episodes, 1, seed=0)
+    batch = ds.get_batch(ds.frames_of(train_eps))
+    err = (model.predict_chunk(batch) - batch["action"]).abs()[~batch["action_is_pad"]].mean()
+    print(policy, "prediction error", float(err), "rad")
+    assert float(err) < max_err, (policy, float(err))
+
+
+def test_resume_follows_the_uninterrupted_run_exactly(dataset, tmp_path):
+    # ACT with dropout, the CVAE's noise, augmentation and EMA: every random stream must resume exactly.
+    policy = dict(POLICIES["act"], dropout=0.1)
+    kw = dict(steps=8, save_every=3, ema=True, ema_decay=0.9, augment=AugmentConfig(shift=2, brightness=0.2))
+    full = train(make_cfg(dataset, tmp_path / "full", policy, **kw))
+    first = train(make_cfg(dataset, tmp_path / "split", policy, stop_after=5, **kw))
+    assert first.step == 5 and (tmp_path / "split/checkpoints/000005").is_dir()
+    second = train(make_cfg(dataset, tmp_path / "split", policy, resume=True, **kw))
+    assert second.start_step == 5 and second.step == 8
+    assert first.losses + second.losses == full.losses
+    (loss_a, val_a), (loss_b, val_b) = metrics(tmp_path / "full"), metrics(tmp_path / "split")
+    assert loss_a == loss_b and sorted(val_a) == [4, 8] and sorted(val_b) == [4, 5, 8]  # + the stop at 5
+    assert val_a[4] == val_b[4] and val_a[8] == val_b[8]
+    for name in ("model.safetensors", "train_state.safetensors"):
+        a = load_file(tmp_path / "full/checkpoints/last" / name)
+        b = load_file(tmp_path / "split/checkpoints/last" / name)
+        assert a.keys() == b.keys()
+        for key in a:
+            assert torch.equal(a[key], b[key]), (name, key)
+
+
+def test_resume_with_more_steps_trains_the_difference(dataset, tmp_path):
+    out = tmp_path / "run"
+    train(make_cfg(dataset, out, steps=6, save_every=0))
+    more = train(make_cfg(dataset, out, steps=10, save_every=0, resume=True))
+    assert (more.start_step, more.step, len(more.losses)) == (6, 10, 4)
+    assert json.loads((out / "checkpoints/last/meta.json").read_text())["step"] == 10
+    assert len(metrics(out)[0]) == 10
+    again = train(make_cfg(dataset, out, steps=10, resume=True))
+    assert again.losses == [] and again.step == 10
+
+
+def test_checkpoint_layout_config_and_wandb(dataset, tmp_path):
+    from vla.policies.checkpoint import load_policy
+    from vla.policies.normalize import Normalization
+
+    out = tmp_path / "run"
+    result = train(make_cfg(dataset, out, steps=4, save_every=2, wandb=WandbConfig(mode="offline")))
+    ckpts = out / "checkpoints"
+    assert sorted(p.name for p in ckpts.iterdir()) == ["000002", "000004", "last"]
+    assert (ckpts / "last").resolve() == (ckpts / "000004").resolve() == result.checkpoint
+    files = sorted(p.name for p in (ckpts / "000004").iterdir())
+    assert files == sorted(
+        [
+            "config.yaml",
+            "meta.json",
+            "model.safetensors",
+            "normalization.json",
+            "train_state.json",
+            "train_state.safetensors",
+        ]
+    )
+    meta = json.loads((ckpts / "000004/meta.json").read_text())
+    assert meta["step"] == 4 and meta["policy"] == "tiny" and meta["features"]["image_size"] == [24, 24]
+    norm = Normalization.from_json((ckpts / "000004/normalization.json").read_text())
+    stats = json.loads((dataset / "meta/stats.json").read_text())
+    np.testing.assert_allclose(norm.action_low, stats["action"]["min"], atol=1e-6)
+    np.testing.assert_allclose(norm.state_mean, stats["observation.state"]["mean"], atol=1e-6)
+    state = json.loads((ckpts / "000004/train_state.json").read_text())
+    assert {"optimizer", "scheduler", "rng", "sampler"} <= set(state)
+    model = load_policy(out)
+    assert model.normalization.action_norm == "minmax"
+    saved = (out / "config.yaml").read_text()
+    assert "name: tiny" in saved and "steps: 4" in saved
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["step"] == 4 and summary["samples_per_s"] > 0 and summary["val_loss"] is not None
+    assert list((out / "wandb").glob("offline-run-*")), "wandb offline run missing under <out>/wandb"
+
+
+def test_existing_run_is_refused_unless_resume_or_overwrite(dataset, tmp_path):
+    out = tmp_path / "run"
+    train(make_cfg(dataset, out, steps=4, save_every=2))
+    with pytest.raises(DataError, match="already holds a training run.*resume=true.*overwrite=true"):
+        train(make_cfg(dataset, out, steps=4))
+    assert (out / "checkpoints/000002").is_dir()  # nothing lost
+    train(make_cfg(dataset, out, steps=3, save_every=0, overwrite=True))
+    assert sorted(p.name for p in (out / "checkpoints").iterdir()) == ["000003", "last"]
+
+
+def test_nan_loss_stops_and_keeps_the_last_good_checkpoint(dataset, tmp_path):
+    from vla.policies.checkpoint import load_policy
+
+    out = tmp_path / "run"
+    # A learning rate of 1e30 (no warmup, no clipping) makes the first update blow the weights up to
+    # ~1e30; the forward pass of update 2 then overflows to NaN.
+    cfg = make_cfg(dataset, out, steps=6, save_every=1, lr=1e30, warmup_steps=0, grad_clip=0.0)
+    with pytest.raises(NonFiniteLoss) as info:
+        train(cfg)
+    msg = str(info.value)
+    assert "\n" not in msg and "at update 2" in msg and "000001" in msg
+    assert (out / "checkpoints/last").resolve().name == "000001"
+    assert not (out / "checkpoints/000002").exists()
+    model = load_policy(out)
+    assert all(torch.isfinite(p).all() for p in model.parameters())
+
+
+def test_bf16_autocast_trains_on_cpu(dataset, tmp_path):
+    result = train(make_cfg(dataset, tmp_path / "bf16", steps=6, amp="bf16", save_every=0))
+    assert all(np.isfinite(result.losses)) and result.losses[-1] < result.losses[0]
+    assert json.loads((tmp_path / "bf16/summary.json").read_text())["amp"] == "bf16"
+
+
+def _cli(*args: str, timeout: float = 240, env: dict | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [VLA, "train", *args], capture_output=True, text=True, timeout=timeout, cwd=ROOT, env=env
+    )
+
+
+@pytest.mark.parametrize(
+    "kind, needle",
+    [
+        ("cameras", "cameras ['head', 'wrist'] vs ['front']"),
+        ("dims", "state_dim 31 vs 7; action_dim 31 vs 5"),
+    ],
+)
+def test_mismatched_dataset_is_refused_with_one_line(tmp_path, kind, needle):
+    if kind == "cameras":
+        root = lerobot_dataset(tmp_path / "odd", cameras=("front",), episodes=1, frames=3)
+    else:
+        root = lerobot_dataset(tmp_path / "odd", state_dim=7, action_dim=5, episodes=1, frames=3)
+    res = _cli("policy=tiny", f"dataset={root}", f"out={tmp_path / 'run'}", "steps=2", "wandb.mode=disabled")
+    assert res.returncode == 2, res.stderr
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: policy=tiny does not fit dataset"), res.stderr
+    assert needle in lines[0] and "(policy vs dataset)" in lines[0]
+    assert not (tmp_path / "run").exists()
+
+
+def test_cli_config_errors_and_composed_config(tmp_path):
+    res = _cli("policy=token", "dataset=/x", "out=/y", "chunk_size=4", "--cfg", "job")
+    assert res.returncode == 0, res.stderr
+    assert "name: token" in res.stdout and "chunk_size: 4" in res.stdout
+    for bad, needle in (
+        ("amp=fp8", "amp='fp8' is invalid"),
+        ("policy.chunk_size=5", "policy.chunk_size=5 disagrees with chunk_size=10"),
+        ("wandb.mode=loud", "wandb.mode='loud'"),
+        ("policy=nope", "policy"),
+    ):
+        res = _cli("dataset=/x", f"out={tmp_path}", bad)
+        assert res.returncode == 2, (bad, res.stderr)
+        lines = res.stderr.strip().splitlines()
+        assert len(lines) == 1 and needle in lines[0], (bad, res.stderr)
+
+
+def test_ddp_with_two_cpu_processes(dataset, tmp_path):
+    from vla.policies.checkpoint import load_policy
+
+    out = tmp_path / "ddp"
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    cmd = [
+        sys.executable, "-m", "torch.distributed.run", "--standalone", "--nproc_per_node=2", "-m", "vla.cli",
+        "train", "policy=tiny", f"dataset={dataset}", f"out={out}", "steps=6", "batch_size=4", "save_every=3",
+        "val_episodes=1", "val_every=3", "log_every=1", "device=cpu", "amp=off", "progress=false",
+        "wandb.mode=disabled",
+        f"chunk_size={K}", "policy.channels=[8,16]", "policy.hidden_dim=64", "augment.enabled=true",
+    ]  # fmt: skip
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=400, cwd=ROOT, env=env)
+    assert res.returncode == 0, res.stderr[-3000:]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["world_size"] == 2 and summary["effective_batch"] == 8 and summary["step"] == 6
+    assert summary["ddp_max_param_divergence"] == 0.0  # both ranks hold bitwise-equal parameters
+    assert sorted(p.name for p in (out / "checkpoints").iterdir()) == ["000003", "000006", "last"]
+    model = load_policy(out)
+    assert (
+        model.name == "tiny"
+        and json.loads((out / "checkpoints/last/meta.json").read_text())["train"]["world_size"] == 2
+    )
+    assert len(metrics(out)[0]) == 6
+
+
+def test_resume_on_a_dataset_of_another_image_size_is_refused(dataset, tmp_path):
+    out = tmp_path / "run"
+    train(make_cfg(dataset, out, steps=2, save_every=0))
+    other = lerobot_dataset(tmp_path / "big", episodes=2, frames=4, size=32)
+    with pytest.raises(DataError, match=r"image size \[24, 24\] vs \[32, 32\]") as info:
+        train(make_cfg(other, out, steps=4, resume=True))
+    assert "\n" not in str(info.value)
+
+
+def test_background_batch_threads_give_the_same_run(dataset, tmp_path):
+    inline = train(make_cfg(dataset, tmp_path / "inline", steps=5, save_every=0, val_episodes=0))
+    threaded = train(
+        make_cfg(dataset, tmp_path / "threads", steps=5, save_every=0, val_episodes=0, num_workers=2)
+    )
+    assert inline.losses == threaded.losses
+
+
+def test_schedule_ema_and_weight_decay_groups():
+    from torch import nn
+
+    from vla.train.optim import EMA, build_optimizer, scaled_lr, warmup_cosine_factor
+
+    f = [warmup_cosine_factor(s, warmup_steps=4, total_steps=14, min_lr_ratio=0.1) for s in range(16)]
+    assert f[:4] == [0.25, 0.5, 0.75, 1.0]
+    assert f[4] == 1.0 and abs(f[9] - 0.55) < 1e-12 and f[14] == f[15] == pytest.approx(0.1)
+    assert all(a >= b for a, b in zip(f[4:], f[5:]))
+    assert scaled_lr(1e-3, 4, "linear") == 4e-3 and scaled_lr(1e-3, 4, "sqrt") == 2e-3
+    model = nn.Sequential(nn.Embedding(5, 3), nn.Linear(3, 2), nn.LayerNorm(2))
+    opt = build_optimizer(model, lr=1e-3, weight_decay=0.1)
+    decayed = {id(p) for g in opt.param_groups if g["weight_decay"] > 0 for p in g["params"]}
+    assert decayed == {id(model[1].weight)}  # not the embedding, biases or the norm
+    lin = nn.Linear(1, 1, bias=False)
+    with torch.no_grad():
+        lin.weight.fill_(0.0)
+    ema = EMA(lin, decay=0.5)
+    with torch.no_grad():
+        lin.weight.fill_(1.0)
+    ema.update(lin)  # decay min(0.5, 2/11) = 2/11
+    assert ema.module.weight.item() == pytest.approx(9 / 11)
+    ema.update(lin)  # decay min(0.5, 3/12) = 0.25
+    assert ema.module.weight.item() == pytest.approx(1 - 0.25 * 2 / 11)

@@ -1,0 +1,181 @@
+"""The typed config of ``vla train`` (``configs/train.yaml``), validated at construction."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from omegaconf import MISSING
+
+from vla.data.dataset import AugmentConfig
+from vla.errors import ConfigError
+from vla.train.logging import WandbConfig
+from vla.train.optim import LR_SCALINGS
+from vla.train.runtime import AMP_MODES, DEVICES
+
+ACTION_NORMS = ("minmax", "quantile")
+
+
+@dataclass
+class TrainConfig:
+    """Behavior cloning of a chunked policy on a LeRobot v3 dataset.
+
+    policy: the policy config group (``policy=act|token|tiny``, files in ``configs/policy/``).
+    dataset: the LeRobot dataset folder (``vla convert`` output); repo_id: its LeRobot repo id (default:
+        the one ``vla convert`` recorded, else ``local/<folder name>``).
+    out: the run folder: ``config.yaml``, ``metrics.jsonl``, ``summary.json``, ``wandb/`` and
+        ``checkpoints/<step:06d>/`` + ``checkpoints/last``. An existing run is refused unless
+        ``resume=true`` (continue from ``checkpoints/last``) or ``overwrite=true`` (start over).
+    steps: total optimizer updates of the run (a resumed run trains up to ``steps``);
+        stop_after: end this invocation after that many total updates (a checkpoint is written), as a
+        preemption would; the schedule still spans ``steps`` and ``resume=true`` continues exactly.
+    batch_size: samples per update *per process*. Under ``torchrun --nproc_per_node=N`` (or
+        ``accelerate launch``) every process draws its own disjoint ``batch_size`` slice of one global
+        batch, so the effective batch is ``batch_size * N``; ``lr_scaling`` sets how the learning rate
+        follows: ``none`` (use ``lr`` as given), ``linear`` (``lr * N``) or ``sqrt`` (``lr * sqrt(N)``,
+        usually the safer choice for AdamW). Halving batch_size with N=2 keeps the single-process
+        effective batch and learning rate.
+    seed: seeds the model init, the episode split, the batch stream and augmentation: the frames of
+        update s are a pure function of (seed, s).
+    lr, weight_decay, warmup_steps, min_lr_ratio: AdamW (decay on weight matrices only) with linear
+        warmup over ``warmup_steps`` updates, then cosine decay to ``lr * min_lr_ratio`` at ``steps``.
+    backbone_lr: learning rate of the policy's vision backbone (None = ``lr``); scaled like ``lr``.
+    grad_clip: max global gradient L2 norm (0 = no clipping).
+    ema, ema_decay: keep an exponential moving average of the weights; checkpoints then hold the
+        averaged weights (what eval loads) and validation uses them.
+    val_episodes: held-out episodes (chosen by ``seed``); when None, ``floor(val_fraction * episodes)``.
+        val_every: validation period in updates (and at the end; 0 = only at the end); val_samples:
+        the most held-out frames evaluated (an evenly spaced fixed subset).
+    save_every: checkpoint period in updates (and at the end; 0 = only at the end).
+    log_every: period of ``metrics.jsonl`` lines (step, loss and the policy's terms averaged over the
+        period, grad_norm, lr, samples_per_s, epoch, time_s / cpu_s = wall / process CPU seconds since this
+        invocation's loop began), wandb points and progress-bar updates; validation adds lines with ``val_*`` keys.
+    num_workers: background threads that build upcoming batches (0 = in the training loop).
+    device: ``auto`` (CUDA when visible, else CPU) | ``cpu`` | ``cuda``.
+    amp: ``auto`` (bf16 autocast on CUDA and on CPUs with AMX-BF16) | ``bf16`` | ``off`` (fp32).
+    threads: torch CPU threads per process (0 = torch's default, one per core; 1 is faster for tiny
+        models and when other jobs share the CPU, where spinning OpenMP threads stall each other).
+    chunk_size: k actions per target; the policy's ``chunk_size`` follows it (must agree).
+    action_norm: action bounds from the dataset statistics, ``minmax`` (min/max) or ``quantile``
+        (q01/q99); the policy's ``action_norm`` follows it (must agree).
+    augment: image augmentation of training batches (random shift, colour jitter).
+    cache_dir: the uint8 frame-cache root (default ``$VLA_CACHE/frames`` or ``<dataset>/.vla_cache``).
+    progress: show the rich progress bar.
+    """
+
+    policy: Any = MISSING
+    dataset: str = MISSING
+    out: str = MISSING
+    repo_id: str | None = None
+    steps: int = 2000
+    stop_after: int | None = None
+    batch_size: int = 32
+    seed: int = 0
+    lr: float = 3e-4
+    lr_scaling: str = "none"
+    backbone_lr: float | None = None
+    weight_decay: float = 1e-4
+    warmup_steps: int = 100
+    min_lr_ratio: float = 0.1
+    grad_clip: float = 10.0
+    ema: bool = False
+    ema_decay: float = 0.999
+    val_episodes: int | None = None
+    val_fraction: float = 0.1
+    val_every: int = 500
+    val_samples: int = 512
+    save_every: int = 1000
+    log_every: int = 10
+    num_workers: int = 0
+    device: str = "auto"
+    amp: str = "auto"
+    threads: int = 0
+    chunk_size: int = 10
+    action_norm: str = "minmax"
+    augment: AugmentConfig = field(default_factory=AugmentConfig)
+    wandb: WandbConfig = field(default_factory=WandbConfig)
+    cache_dir: str | None = None
+    resume: bool = False
+    overwrite: bool = False
+    progress: bool = True
+
+    def __post_init__(self) -> None:
+        def positive(name: str, allow_zero: bool = False) -> None:
+            v = getattr(self, name)
+            ok = isinstance(v, int) and not isinstance(v, bool) and (v >= 0 if allow_zero else v > 0)
+            if not ok:
+                raise ConfigError(
+                    f"{name}={v!r} must be a {'non-negative' if allow_zero else 'positive'} integer"
+                )
+
+        for name in ("steps", "batch_size", "log_every", "val_samples", "chunk_size"):
+            positive(name)
+        for name in ("warmup_steps", "val_every", "save_every", "num_workers", "threads"):
+            positive(name, allow_zero=True)
+        if self.stop_after is not None:
+            positive("stop_after")
+        if self.val_episodes is not None:
+            positive("val_episodes", allow_zero=True)
+        if not self.lr > 0:
+            raise ConfigError(f"lr={self.lr} must be > 0")
+        if self.backbone_lr is not None and not self.backbone_lr > 0:
+            raise ConfigError(f"backbone_lr={self.backbone_lr} must be > 0 (or null for lr)")
+        for name in ("weight_decay", "grad_clip"):
+            if not getattr(self, name) >= 0:
+                raise ConfigError(f"{name}={getattr(self, name)} must be >= 0")
+        if not 0 <= self.min_lr_ratio <= 1:
+            raise ConfigError(f"min_lr_ratio={self.min_lr_ratio} must be in [0, 1]")
+        if not 0 <= self.val_fraction < 1:
+            raise ConfigError(f"val_fraction={self.val_fraction} must be in [0, 1)")
+        if not 0 < self.ema_decay < 1:
+            raise ConfigError(f"ema_decay={self.ema_decay} must be in (0, 1)")
+        for name, value, choices in (
+            ("device", self.device, DEVICES),
+            ("amp", self.amp, AMP_MODES),
+            ("lr_scaling", self.lr_scaling, LR_SCALINGS),
+            ("action_norm", self.action_norm, ACTION_NORMS),
+        ):
+            if value not in choices:
+                raise ConfigError(f"{name}={value!r} is invalid: expected {' | '.join(choices)}")
+        if self.resume and self.overwrite:
+            raise ConfigError("resume=true and overwrite=true contradict each other: choose one")
+        for name in ("dataset", "out"):
+            if not isinstance(getattr(self, name), str) or not getattr(self, name):
+                raise ConfigError(f"{name}= is required: pass {name}=<dir>")
+        from vla.policies.config import PolicyConfig
+        from vla.policies.factory import policy_config_from_dict
+
+        if isinstance(self.policy, Mapping):
+            self.policy = policy_config_from_dict(self.policy)
+        if not isinstance(self.policy, PolicyConfig):
+            raise ConfigError("policy= is required: pass policy=act|token|tiny")
+        policy = self.policy
+        if policy.chunk_size != self.chunk_size:
+            raise ConfigError(
+                f"policy.chunk_size={policy.chunk_size} disagrees with chunk_size={self.chunk_size}: "
+                "set chunk_size=<k> (the policy follows it)"
+            )
+        if policy.action_norm != self.action_norm:
+            raise ConfigError(
+                f"policy.action_norm={policy.action_norm!r} disagrees with action_norm={self.action_norm!r}: "
+                "set action_norm=<minmax|quantile> (the policy follows it)"
+            )
+
+    @property
+    def policy_name(self) -> str:
+        return type(self.policy).name
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain-Python dict of the whole config (the policy as its ``to_dict``, with ``name``)."""
+        import dataclasses
+
+        out = {}
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            if f.name == "policy":
+                v = v.to_dict()
+            elif dataclasses.is_dataclass(v):
+                v = dataclasses.asdict(v)
+            out[f.name] = v
+        return out
