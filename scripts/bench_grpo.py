@@ -1,0 +1,236 @@
+"""GRPO's must-show experiment: token BC checkpoint -> ``vla grpo`` -> greedy ``vla eval`` on disjoint seeds.
+
+    .venv/bin/python scripts/bench_grpo.py --checkpoint runs/token_cup --task pick_red_cup \\
+        --minutes 90 --iterations 60 --groups 8 --group-size 8 --workers 2 --episodes 100 --eval-every 10
+
+Steps (each a real CLI run, so the numbers are what a user gets):
+
+1. ``vla eval`` of the BC checkpoint, greedy (the token argmax), ``--episodes`` episodes from seed
+   ``--eval-seed`` (default 100000: eval's default; GRPO's env seeds are all >= 1,000,000, see
+   ``vla.train.grpo.group_seed``, so no evaluated scene is ever a training rollout). The experiment
+   wants this baseline between 20% and 80% (a warning otherwise).
+2. ``vla grpo`` from it for at most ``--iterations`` iterations and at most ``--minutes`` of wall time (the
+   run is stopped with SIGINT at the limit; the last completed iteration's checkpoint stands).
+3. ``vla eval`` (same seeds, greedy) of every ``--eval-every``-th iteration's checkpoint and the last one.
+
+Writes ``<out>/summary.json`` (baseline and final success with Wilson 95% CIs, the gain in points, GRPO
+wall time, commands), ``<out>/report.md`` and ``<out>/success_per_iteration.png`` (the sampled rollouts'
+success per iteration from ``metrics.jsonl`` and the greedy eval points with their CIs). Extra
+``--set key=value`` overrides go to both grpo and eval (e.g. ``--set sim.image_size=64``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+os.environ.setdefault("MUJOCO_GL", "egl")
+os.environ.setdefault("LP_NUM_THREADS", "0")
+os.environ.setdefault("HF_HUB_OFFLINE", "1")
+_MENAGERIE = ROOT.parent / "shared" / "menagerie"
+if "MENAGERIE_ROOT" not in os.environ and _MENAGERIE.is_dir():
+    os.environ["MENAGERIE_ROOT"] = str(_MENAGERIE)
+
+from rich.console import Console  # noqa: E402
+from rich.table import Table  # noqa: E402
+
+console = Console()
+VLA = [sys.executable, "-m", "vla.cli"]
+
+
+def run(cmd: list[str], limit_s: float | None = None) -> tuple[int, float]:
+    """Run ``cmd`` (output streamed); SIGINT it after ``limit_s`` seconds. Returns (exit code, seconds)."""
+    console.print(f"[bold]$ {' '.join(cmd)}")
+    t0 = time.perf_counter()
+    proc = subprocess.Popen(cmd, cwd=ROOT)
+    try:
+        proc.wait(timeout=limit_s)
+    except subprocess.TimeoutExpired:
+        console.print(f"[yellow]time limit {limit_s:.0f} s reached: stopping (SIGINT)")
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(timeout=120)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+    return proc.returncode, time.perf_counter() - t0
+
+
+def evaluate(ckpt: Path, out: Path, args: argparse.Namespace) -> dict:
+    cmd = [
+        *VLA,
+        "eval",
+        f"checkpoint={ckpt}",
+        f"task={args.task}",
+        f"episodes={args.episodes}",
+        f"seed={args.eval_seed}",
+        f"workers={args.workers}",
+        f"out={out}",
+        "overwrite=true",
+        *args.set,
+    ]
+    rc, _ = run(cmd)
+    if rc != 0:
+        raise SystemExit(f"eval of {ckpt} failed (exit {rc})")
+    m = json.loads((out / "metrics.json").read_text())
+    t = m["tasks"][args.task] if args.task in m["tasks"] else m["overall"]
+    return {
+        "checkpoint": str(ckpt),
+        "episodes": t["episodes"],
+        "successes": t["successes"],
+        "success_rate": t["success_rate"],
+        "ci95": t.get("ci95"),
+        "command": " ".join(cmd),
+    }
+
+
+def plot(rows: list[dict], evals: dict[int, dict], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    if rows:
+        ax.plot(
+            [r["iteration"] for r in rows],
+            [r["success_rate"] for r in rows],
+            ".-",
+            alpha=0.6,
+            label="sampled rollouts (T>0), per iteration",
+        )
+    its = sorted(evals)
+    if its:
+        sr = [evals[i]["success_rate"] for i in its]
+        lo = [evals[i]["success_rate"] - (evals[i]["ci95"] or [0, 0])[0] for i in its]
+        hi = [(evals[i]["ci95"] or [0, 0])[1] - evals[i]["success_rate"] for i in its]
+        ax.errorbar(its, sr, yerr=[lo, hi], fmt="o-", capsize=3, label="greedy eval (Wilson 95% CI)")
+    ax.set_xlabel("GRPO iteration")
+    ax.set_ylabel("success rate")
+    ax.set_ylim(-0.02, 1.02)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--checkpoint", required=True, help="token BC checkpoint (run dir or step dir)")
+    ap.add_argument("--task", default="pick_red_cup")
+    ap.add_argument("--out", default="bench/grpo")
+    ap.add_argument("--minutes", type=float, default=90.0, help="GRPO wall-clock limit")
+    ap.add_argument("--iterations", type=int, default=60)
+    ap.add_argument("--groups", type=int, default=8)
+    ap.add_argument("--group-size", type=int, default=8)
+    ap.add_argument("--temperature", type=float, default=1.0)
+    ap.add_argument("--lr", type=float, default=2e-5)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--episodes", type=int, default=100, help="greedy eval episodes per checkpoint")
+    ap.add_argument("--eval-seed", type=int, default=100000)
+    ap.add_argument("--eval-every", type=int, default=0, help="also eval every K-th iteration (0: last only)")
+    ap.add_argument("--set", action="append", default=[], help="extra override for grpo and eval")
+    ap.add_argument("--grpo-set", action="append", default=[], help="extra override for grpo only")
+    args = ap.parse_args()
+
+    out = (ROOT / args.out).resolve() if not Path(args.out).is_absolute() else Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    run_dir = out / "grpo_run"
+
+    console.rule("1. baseline: greedy eval of the BC checkpoint")
+    base = evaluate(Path(args.checkpoint), out / "eval_bc", args)
+    if not 0.2 <= base["success_rate"] <= 0.8:
+        console.print(f"[yellow]baseline success {base['success_rate']:.2f} is outside [0.2, 0.8]")
+
+    console.rule("2. GRPO")
+    grpo_cmd = [
+        *VLA,
+        "grpo",
+        f"checkpoint={args.checkpoint}",
+        f"task={args.task}",
+        f"out={run_dir}",
+        f"iterations={args.iterations}",
+        f"groups={args.groups}",
+        f"group_size={args.group_size}",
+        f"temperature={args.temperature}",
+        f"lr={args.lr}",
+        f"seed={args.seed}",
+        f"workers={args.workers}",
+        "overwrite=true",
+        *args.set,
+        *args.grpo_set,
+    ]
+    rc, grpo_s = run(grpo_cmd, limit_s=60.0 * args.minutes)
+    metrics = run_dir / "metrics.jsonl"
+    rows = [json.loads(x) for x in metrics.read_text().splitlines()] if metrics.exists() else []
+    if not rows:
+        raise SystemExit(f"GRPO finished no iteration (exit {rc})")
+    last_it = rows[-1]["iteration"]
+
+    console.rule("3. greedy eval of GRPO checkpoints (same seeds)")
+    wanted = {last_it}
+    if args.eval_every > 0:
+        wanted |= {i for i in range(args.eval_every, last_it + 1, args.eval_every)}
+    evals: dict[int, dict] = {0: base}
+    for it in sorted(wanted):
+        ck = run_dir / "checkpoints" / f"{it:06d}"
+        if ck.exists():
+            evals[it] = evaluate(ck, out / f"eval_it{it:03d}", args)
+    final = evals[last_it]
+    gain = 100.0 * (final["success_rate"] - base["success_rate"])
+    summary = {
+        "task": args.task,
+        "baseline": base,
+        "final": final,
+        "gain_points": gain,
+        "iterations_done": last_it,
+        "grpo_seconds": grpo_s,
+        "grpo_exit": rc,
+        "grpo_command": " ".join(grpo_cmd),
+        "evals": {str(k): v for k, v in evals.items()},
+        "eval_seeds": f"{args.eval_seed}..{args.eval_seed + args.episodes - 1} (GRPO's are >= 1000000)",
+    }
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    plot(rows, evals, out / "success_per_iteration.png")
+    lines = [
+        f"# GRPO on {args.task}",
+        "",
+        f"- baseline (BC, greedy): {base['successes']}/{base['episodes']} = {base['success_rate']:.2f} "
+        f"CI95 {base['ci95']}",
+        f"- after {last_it} GRPO iterations ({grpo_s / 60:.1f} min): "
+        f"{final['successes']}/{final['episodes']} = "
+        f"{final['success_rate']:.2f} CI95 {final['ci95']}",
+        f"- gain: {gain:+.1f} points",
+        "",
+        "![success per iteration](success_per_iteration.png)",
+        "",
+        f"`{summary['grpo_command']}`",
+    ]
+    (out / "report.md").write_text("\n".join(lines) + "\n")
+
+    table = Table(title=f"GRPO on {args.task} (greedy eval, seeds {summary['eval_seeds']})")
+    for c in ("iteration", "success", "CI95"):
+        table.add_column(c, justify="right")
+    for it, e in sorted(evals.items()):
+        ci = e["ci95"] or [float("nan")] * 2
+        table.add_row(
+            str(it),
+            f"{e['successes']}/{e['episodes']} = {e['success_rate']:.2f}",
+            f"[{ci[0]:.2f}, {ci[1]:.2f}]",
+        )
+    console.print(table)
+    console.print(f"gain {gain:+.1f} points in {grpo_s / 60:.1f} min of GRPO; wrote {out / 'summary.json'}")
+
+
+if __name__ == "__main__":
+    main()
