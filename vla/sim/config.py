@@ -28,7 +28,7 @@ RENDER_QUALITIES = ("fast", "full")
 TASK_KINDS = ("pick", "move", "multi")
 OBJECT_NAMES = ("cup", "box", "bottle")
 DIRECTIONS = ("left", "right")
-BALANCE_LAYERS = ("none",)  # issue 8 adds the whole-body balance layer for the free pelvis
+BALANCE_LAYERS = ("none", "wholebody")  # wholebody: vla.sim.balance.WholeBodyBalance (free pelvis)
 
 
 def configs_dir() -> Path:

@@ -19,6 +19,7 @@ from vla.errors import ConfigError
 from vla.keys import OBS_HEAD, OBS_STATE, OBS_WRIST, TASK
 from vla.sim import objects as obj
 from vla.sim import randomization
+from vla.sim.balance import make_rig
 from vla.sim.config import ConditionConfig, RobotConfig, SimConfig, TaskConfig
 from vla.sim.robots import (
     GRASP_SITE,
@@ -60,7 +61,7 @@ class G1TableEnv:
         self._task = self._tasks[0]
         self._model, self.scene_info = build_model(self.sim, self.robot_cfg)
         self._data = mujoco.MjData(self._model)
-        self.rig = RobotRig(self.robot_cfg, self._model)
+        self.rig: RobotRig = make_rig(self.robot_cfg, self._model, self.sim.timestep * self.sim.substeps)
         self.monitor = TaskMonitor(self._model)
         self._defaults = randomization.ModelDefaults.capture(self._model)
         self.cameras = list(self.sim.cameras) if render else []

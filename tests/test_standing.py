@@ -1,0 +1,113 @@
+"""The standing G1 (``robot=g1_standing``): free pelvis, legs actuated, whole-body balance layer.
+
+Real MuJoCo and real mink, physics only (no cameras).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from vla.errors import ConfigError
+from vla.expert import ExpertPolicy
+from vla.rollout.executor import ExecutorConfig, make_executor
+from vla.rollout.runner import run_episode
+from vla.sim.balance import WAIST_PITCH_BOUND, WAIST_ROLL_BOUND, WholeBodyBalance, make_rig
+from vla.sim.config import RobotConfig, SimConfig
+from vla.sim.env import G1TableEnv
+from vla.sim.randomization import load_condition
+from vla.sim.robots import LEG_JOINTS, RobotRig, joint_index, load_robot
+from vla.sim.tasks import load_task
+
+
+@pytest.fixture(scope="module")
+def env():
+    e = G1TableEnv(
+        SimConfig(cameras=[]),
+        load_robot("g1_standing"),
+        load_task("pick_red_cup"),
+        load_condition("nominal"),
+        render=False,
+    )
+    yield e
+    e.close()
+
+
+def _tilt_deg(data, body: int) -> float:
+    return float(np.degrees(np.arccos(np.clip(data.xmat[body, 8], -1.0, 1.0))))
+
+
+def test_standing_config_is_free_pelvis_with_the_balance_layer(env):
+    cfg = load_robot("g1_standing")
+    assert not cfg.fixed_base and cfg.balance == "wholebody" and cfg.leg_kp == 1000.0
+    assert isinstance(env.rig, WholeBodyBalance)
+    legs = joint_index(env.model, LEG_JOINTS)
+    assert np.allclose(env.model.actuator_gainprm[legs.actuator, 0], 1000.0)
+    with pytest.raises(ConfigError):
+        RobotConfig(balance="no_such_layer")
+    with pytest.raises(ConfigError):  # the balance layer needs the free joint
+        fixed = G1TableEnv(SimConfig(cameras=[]), load_robot("g1_fixed"), render=False)
+        make_rig(RobotConfig(balance="wholebody"), fixed.model, 1 / 30)
+    fixed.close()
+    assert type(make_rig(load_robot("g1_fixed"), fixed.model, 1 / 30)) is RobotRig
+
+
+def test_standing_still_for_3_s_does_not_fall(env):
+    env.reset(seed=0)
+    rig = env.rig
+    home = env.home_posture
+    feet0 = [env.site_pose(s)[0] for s in ("left_foot", "right_foot")]
+    for _ in range(int(round(3.0 / env.control_dt))):
+        _, _, terminated, _, info = env.step(home, render=False)
+        assert not info["fell"] and not terminated
+    d = env.data
+    assert d.xpos[rig.pelvis_body, 2] > 0.77  # pelvis height (m) barely changes from 0.79
+    assert _tilt_deg(d, rig.pelvis_body) < 3.0
+    for site, p0 in zip(("left_foot", "right_foot"), feet0):
+        assert np.linalg.norm(env.site_pose(site)[0] - p0) < 0.005  # feet stay put
+    # The measured CoM ends over the support polygon with at least 3 cm to spare in x.
+    com = d.subtree_com[rig.pelvis_body]
+    lo_x, hi_x, lo_y, hi_y = rig.support_box
+    assert lo_x + 0.03 < com[0] < hi_x - 0.03 and lo_y + 0.05 < com[1] < hi_y - 0.05
+    assert abs(com[0] - rig.support_centre[0]) < 0.02
+    assert rig.infeasible == 0
+
+
+def test_balance_layer_bounds_the_waist_and_passes_the_arms(env):
+    env.reset(seed=0)
+    target = env.home_posture
+    target[1] = 0.4  # waist roll far past the bound
+    target[2] = 0.4  # waist pitch far past the bound
+    target[17] = -0.3  # right shoulder pitch
+    for _ in range(30):
+        env.step(target, render=False)
+    ctrl = env.data.ctrl[env.rig.upper.actuator]
+    assert abs(ctrl[1]) <= WAIST_ROLL_BOUND + 1e-6 and abs(ctrl[2]) <= WAIST_PITCH_BOUND + 1e-6
+    assert ctrl[17] == pytest.approx(-0.3)
+    assert not env.rig.fallen(env.data)
+
+
+def test_expert_picks_the_red_cup_standing_without_falling(env):
+    policy = ExpertPolicy(env)
+    executor = make_executor(ExecutorConfig(name="receding", replan_interval=1))
+    result = run_episode(env, policy, executor, seed=3, task=load_task("pick_red_cup"))
+    assert result.success, (result.failure_mode, policy.failure)
+    assert result.failure_mode is None
+    assert not env.rig.fallen(env.data)
+    assert _tilt_deg(env.data, env.rig.pelvis_body) < 5.0
+    assert result.policy_stats["balance_ms_per_tick"] > 0
+
+
+def test_a_fall_ends_the_episode_with_failure_mode_fell(env):
+    env.reset(seed=0)
+    cfg = env.rig.cfg
+    saved = cfg.fall_height
+    _, _, terminated, _, info = env.step(env.home_posture, render=False)
+    assert not info["fell"] and not terminated
+    try:  # a fall height above the standing pelvis (0.79 m): the detector must fire and end the episode
+        cfg.fall_height = 0.85
+        _, reward, terminated, _, info = env.step(env.home_posture, render=False)
+    finally:
+        cfg.fall_height = saved
+    assert info["fell"] and terminated and reward == 0.0
+    assert info["failure_mode"] == "fell"

@@ -1,0 +1,210 @@
+"""The whole-body balance layer for the free pelvis (``robot.balance: wholebody``).
+
+:class:`WholeBodyBalance` is a :class:`vla.sim.robots.RobotRig` whose :meth:`~WholeBodyBalance.command`
+turns the 31 commanded upper-body targets into targets for all 43 actuators by solving a mink
+differential-IK QP (:class:`vla.expert.ik.DifferentialIK`) once per control step on the simulator's own
+model, with the pelvis free joint, the 12 leg joints and the 3 waist joints active:
+
+- both feet (``left_foot`` / ``right_foot`` sites) held at their pose at the episode's reset
+  (FrameTasks, cost ``FOOT_COST`` for position and orientation);
+- the centre of mass over the centre of the support polygon (ComTask, cost ``[10, 10, 0]``: x and y
+  only); the polygon is the bounding box of the feet's contact spheres at the start, and its centre is
+  reached by a linear ramp over ``SHIFT_SECONDS`` from the measured start CoM (the standing G1's CoM
+  starts ~3 cm behind it);
+- the pelvis orientation held at its start orientation (FrameTask, orientation only);
+- the waist tracking its commanded yaw/roll/pitch (PostureTask) with roll and pitch bounded to
+  ``+-WAIST_ROLL_BOUND`` / ``+-WAIST_PITCH_BOUND`` rad (ConfigurationLimit; the expert plans within the
+  same bounds, :attr:`WholeBodyBalance.joint_bounds`); the legs regularized toward ``robot.leg_posture``.
+
+The two arms and hands are not corrected: their commanded targets go to the actuators as they are, and
+are written into the IK state before each solve so that the CoM the QP balances is the one of the
+commanded arm posture. The IK state is a kinematic reference: it starts from the reset ``qpos`` of each
+episode and then integrates its own solution (the leg targets that keep the
+reference CoM centred, as in the FACTS "Standing" recipe, where re-seeding the base pose from the
+measurement made no difference; a target re-seeded from the measured legs would only ask for a small
+correction of their sag each tick, which the position actuators cannot hold against gravity).
+The measured state of everything the QP does not move (the objects' free joints) is copied in each tick.
+
+Units: metres, radians, seconds; targets in the world frame.
+"""
+
+from __future__ import annotations
+
+import mink
+import numpy as np
+
+from vla.errors import ConfigError
+from vla.sim.config import RobotConfig
+from vla.sim.robots import (
+    FREE_JOINT,
+    LEG_JOINTS,
+    PELVIS_BODY,
+    WAIST_JOINTS,
+    WAIST_SLICE,
+    RobotRig,
+    joint_index,
+)
+
+FOOT_SITES = ("left_foot", "right_foot")
+FOOT_BODIES = ("left_ankle_roll_link", "right_ankle_roll_link")
+FOOT_COST = 100.0
+"""FrameTask cost of each foot (position per metre and orientation per radian)."""
+COM_COST = (10.0, 10.0, 0.0)
+"""ComTask cost per world axis (z free: the feet and pelvis tasks fix the height)."""
+PELVIS_ORIENTATION_COST = 5.0
+LEG_POSTURE_COST = 1e-2
+WAIST_POSTURE_COST = 1.0
+"""Waist tracking weight (per radian): the commanded waist is followed unless balance needs it."""
+WAIST_ROLL_BOUND = 0.3
+"""|waist roll| <= this (rad) in the balance QP. Wider than FACTS' 0.1 (with 0.1 the expert's box grasps
+missed by 6 cm: at the fixed pelvis it rolls the waist 0.46 rad); the ComTask shifts the pelvis to keep
+the lean balanced (10 episodes/task: 43/50 at 0.3, 42/50 at 0.2, 0 falls either way). FACTS: a waist
+free to +-0.52 leaned the torso 28-31 deg."""
+WAIST_PITCH_BOUND = 0.3
+"""|waist pitch| <= this (rad), wider than FACTS' 0.1 for the same reason."""
+SHIFT_SECONDS = 1.0
+"""Seconds over which the CoM target ramps from the start CoM to the support-polygon centre."""
+ITERATIONS = 1
+"""QP solves per control step."""
+
+
+class WholeBodyBalance(RobotRig):
+    """Balance layer for a free-pelvis G1 (see the module docstring).
+
+    ``control_dt`` (s): the control step the QP integrates over. Counters: :attr:`solve_seconds`
+    (wall time in the QP since construction), :attr:`ticks` (control steps solved), :attr:`infeasible`
+    (QP solves without a solution: the reference held still). Set at each reset: :attr:`support_box`
+    (world x min, x max, y min, y max of the feet's contact spheres, m), :attr:`support_centre` and
+    :attr:`com_start` (world, m).
+    """
+
+    def __init__(self, cfg: RobotConfig, model, control_dt: float) -> None:
+        super().__init__(cfg, model)
+        if cfg.fixed_base:
+            raise ConfigError(f"robot {cfg.name}: balance wholebody needs fixed_base: false")
+        self.control_dt = float(control_dt)
+        self.waist = joint_index(model, WAIST_JOINTS)
+        self.feet = [
+            mink.FrameTask(s, "site", position_cost=FOOT_COST, orientation_cost=FOOT_COST) for s in FOOT_SITES
+        ]
+        self.pelvis_task = mink.FrameTask(
+            PELVIS_BODY, "body", position_cost=0.0, orientation_cost=PELVIS_ORIENTATION_COST
+        )
+        self.com_task = mink.ComTask(cost=np.asarray(COM_COST))
+        posture_cost = np.zeros(model.nv)
+        posture_cost[self.legs.dof] = LEG_POSTURE_COST
+        posture_cost[self.waist.dof] = WAIST_POSTURE_COST
+        self.posture_task = mink.PostureTask(model, cost=posture_cost)
+        self.limit = mink.ConfigurationLimit(model, gain=0.95)
+        for name, (lo, hi) in self.joint_bounds.items():
+            a = int(model.jnt_qposadr[model.joint(name).id])
+            self.limit.lower[a] = max(self.limit.lower[a], lo)
+            self.limit.upper[a] = min(self.limit.upper[a], hi)
+        from vla.expert.ik import DifferentialIK  # lazy: vla.expert imports vla.sim
+
+        self.ik = DifferentialIK(
+            model,
+            (FREE_JOINT, *LEG_JOINTS, *WAIST_JOINTS),
+            tasks=[*self.feet, self.pelvis_task, self.com_task, self.posture_task],
+            limits=[self.limit],
+            iterations=ITERATIONS,
+        )
+        robot_dofs = np.concatenate(
+            [np.arange(self.free_qpos, self.free_qpos + 7), self.legs.qpos, self.upper.qpos]
+        )
+        self._robot_qpos = np.sort(robot_dofs)
+        self._other_qpos = np.setdiff1d(np.arange(model.nq), self._robot_qpos)
+        self.foot_geoms = [
+            g
+            for g in range(model.ngeom)
+            if model.body(int(model.geom_bodyid[g])).name in FOOT_BODIES
+            and (model.geom_contype[g] or model.geom_conaffinity[g])
+        ]
+        self._q: np.ndarray | None = None
+        self._t = 0.0
+        self.com_start = np.zeros(3)
+        self.support_centre = np.zeros(3)
+        self.support_box = np.zeros(4)
+
+    @property
+    def joint_bounds(self) -> dict[str, tuple[float, float]]:
+        """Joint bounds (rad) the layer imposes on the commanded upper body; the expert plans within them."""
+        return {
+            "waist_roll_joint": (-WAIST_ROLL_BOUND, WAIST_ROLL_BOUND),
+            "waist_pitch_joint": (-WAIST_PITCH_BOUND, WAIST_PITCH_BOUND),
+        }
+
+    @property
+    def solve_seconds(self) -> float:
+        return self.ik.solve_seconds
+
+    @property
+    def ticks(self) -> int:
+        return self.ik.solve_count
+
+    @property
+    def infeasible(self) -> int:
+        return self.ik.infeasible_count
+
+    def reset(self, data) -> None:
+        """The base reset, then the feet, pelvis and CoM targets and the support polygon from the reset
+        joint state (kinematics of the IK's own data: the robot's pose depends on its ``qpos`` only)."""
+        super().reset(data)
+        self._t = 0.0
+        cfg = self.ik.configuration
+        q = data.qpos.copy()
+        cfg.update(q=q)
+        for task in (*self.feet, self.pelvis_task):
+            task.set_target_from_configuration(cfg)
+        self.com_start = cfg.data.subtree_com[self.pelvis_body].copy()
+        pts = cfg.data.geom_xpos[self.foot_geoms, :2]
+        self.support_box = np.array([pts[:, 0].min(), pts[:, 0].max(), pts[:, 1].min(), pts[:, 1].max()])
+        lo_x, hi_x, lo_y, hi_y = self.support_box
+        self.support_centre = np.array([0.5 * (lo_x + hi_x), 0.5 * (lo_y + hi_y), self.com_start[2]])
+        self.com_task.set_target(self.com_start)
+        posture = q.copy()
+        posture[self.legs.qpos] = self.leg_posture
+        self.posture_task.set_target(posture)
+        self._q = q
+
+    def com_target(self, t: float) -> np.ndarray:
+        """The CoM target (world, m) at episode time ``t`` (s): the ramp from the start CoM to the centre."""
+        s = min(max(t / SHIFT_SECONDS, 0.0), 1.0) if SHIFT_SECONDS > 0 else 1.0
+        return (1.0 - s) * self.com_start + s * self.support_centre
+
+    def command(self, data, upper_target: np.ndarray) -> None:
+        """Solve one balance QP for the commanded 31 upper-body targets (rad, clipped) and write all 43
+        actuator targets: legs and waist from the QP, arms and hands as commanded."""
+        if self._q is None:
+            raise RuntimeError("WholeBodyBalance.reset(data) must run before command()")
+        q = self._q
+        q[self._other_qpos] = data.qpos[self._other_qpos]
+        upper = np.asarray(upper_target, dtype=np.float64)
+        waist_q = self.waist.qpos
+        arms = self.upper.qpos[WAIST_SLICE.stop :]
+        q[arms] = upper[WAIST_SLICE.stop :]
+        posture = self.posture_task.target_q
+        posture[waist_q] = upper[WAIST_SLICE]
+        posture[arms] = upper[WAIST_SLICE.stop :]
+        self.posture_task.set_target(posture)
+        self._t += self.control_dt
+        self.com_task.set_target(self.com_target(self._t))
+        self._q = q = self.ik.solve(q, self.control_dt)
+        out = upper.copy()
+        out[WAIST_SLICE] = q[waist_q]
+        data.ctrl[self.upper.actuator] = np.clip(out, self.ctrl_low, self.ctrl_high)
+        data.ctrl[self.legs.actuator] = q[self.legs.qpos]
+
+    def reference_com(self) -> np.ndarray:
+        """The balance reference's CoM (world, m) after the last solve."""
+        return self.ik.configuration.data.subtree_com[self.pelvis_body].copy()
+
+
+def make_rig(cfg: RobotConfig, model, control_dt: float) -> RobotRig:
+    """The rig for ``cfg.balance``: ``none`` -> :class:`RobotRig`, ``wholebody`` ->
+    :class:`WholeBodyBalance` (``control_dt``: seconds per control step)."""
+    if cfg.balance == "none":
+        return RobotRig(cfg, model)
+    if cfg.balance == "wholebody":
+        return WholeBodyBalance(cfg, model, control_dt)
+    raise ConfigError(f"robot.balance {cfg.balance!r} has no implementation")
