@@ -11,7 +11,7 @@ export MUJOCO_GL ?= egl
 export LP_NUM_THREADS ?= 0
 export HF_HUB_OFFLINE ?= 1
 export WANDB_MODE ?= offline
-PYTEST_ARGS ?=
+PYTEST_ARGS ?= -n 2 --durations=15
 
 .PHONY: setup test lint demo bench clean
 
