@@ -49,8 +49,9 @@ class TrainConfig:
         the most held-out frames evaluated (an evenly spaced fixed subset).
     save_every: checkpoint period in updates (and at the end; 0 = only at the end).
     log_every: period of ``metrics.jsonl`` lines (step, loss and the policy's terms averaged over the
-        period, grad_norm, lr, samples_per_s, epoch, time_s / cpu_s = wall / process CPU seconds since this
-        invocation's loop began), wandb points and progress-bar updates; validation adds lines with ``val_*`` keys.
+        period, grad_norm, lr, samples_per_s, epoch, time_s / cpu_s = wall / process CPU seconds since
+        this invocation's loop began), wandb points and progress-bar updates; validation adds lines
+        with ``val_*`` keys.
     num_workers: background threads that build upcoming batches (0 = in the training loop).
     device: ``auto`` (CUDA when visible, else CPU) | ``cpu`` | ``cuda``.
     amp: ``auto`` (bf16 autocast on CUDA and on CPUs with AMX-BF16) | ``bf16`` | ``off`` (fp32).
