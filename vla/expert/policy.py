@@ -15,6 +15,7 @@ Units: metres, radians, seconds; positions in the world frame.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, field
 
 import mujoco
@@ -339,30 +340,28 @@ class ExpertPolicy:
     def _choose_carry(self, grasp: Pose) -> None:
         """Pick the move's carry: the longest distance, then the smallest pull-back (toward the robot;
         negative: away), then the smallest hand turn, whose place pose the IK reaches (kinematically,
-        from the current state) within ``reach_tolerance``; a shifted spot must also stay
-        ``place_clearance`` (m, centre to centre) from the other objects. Falls back to the closest
-        reach found."""
+        from the current state) within ``reach_tolerance`` with the arm at least ``min_clearance`` from
+        the other objects; a shifted spot must also stay ``place_clearance`` (m, centre to centre)
+        from them. Falls back to the reaching candidate with the most clearance, else the closest
+        reach."""
         c = self.cfg
         direction = 1.0 if self.task.direction == "left" else -1.0
         others = [self.object_pose(o.name)[0][:2] for o in OBJECTS if o.name != self.task.object]
-        best = (np.inf, (0.0, direction * c.carry_distances[0]), 0.0)
-        for dist in c.carry_distances:
-            for back in c.carry_pullbacks:
-                offset = np.array([-back, direction * dist])
-                spot = grasp.pos[:2] - self._offset + offset  # the object's centre when placed
-                if back != 0 and any(np.linalg.norm(spot - o) < c.place_clearance for o in others):
-                    continue
-                for mag in c.carry_turns:
-                    turn = direction * mag
-                    pos = grasp.pos + np.array([offset[0], offset[1], c.place_above])
-                    err = self.ik.residual(self.env.data.qpos, pos, quat_mul(yaw_quat(turn), grasp.wxyz))
-                    if err < best[0]:
-                        best = (err, (float(offset[0]), float(offset[1])), turn)
-                    if err <= c.reach_tolerance:
-                        break
-                if best[0] <= c.reach_tolerance:
-                    break
-            if best[0] <= c.reach_tolerance:
+        best_key, best = (False, -np.inf), (np.inf, (0.0, direction * c.carry_distances[0]), 0.0)
+        for dist, back, mag in itertools.product(c.carry_distances, c.carry_pullbacks, c.carry_turns):
+            offset = np.array([-back, direction * dist])
+            spot = grasp.pos[:2] - self._offset + offset  # the object's centre when placed
+            if back != 0 and any(np.linalg.norm(spot - o) < c.place_clearance for o in others):
+                continue
+            turn = direction * mag
+            pos = grasp.pos + np.array([offset[0], offset[1], c.place_above])
+            err = self.ik.residual(self.env.data.qpos, pos, quat_mul(yaw_quat(turn), grasp.wxyz))
+            reaches = err <= c.reach_tolerance
+            clearance = self.ik.obstacle_clearance() if reaches else -np.inf
+            key = (reaches, clearance if reaches else -err)
+            if key > best_key:
+                best_key, best = key, (err, (float(offset[0]), float(offset[1])), turn)
+            if reaches and clearance >= c.min_clearance:
                 break
         self.reach_error, carry, self.carry_turn = best
         self.carry_offset = np.asarray(carry)
