@@ -19,6 +19,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from vla.sim.rotations import quat_mul  # noqa: F401  (re-exported for the expert)
+
 
 def min_jerk(s: float | np.ndarray) -> float | np.ndarray:
     """Minimum-jerk blend ``10 s^3 - 15 s^4 + 6 s^5`` of the phase ``s`` in [0, 1] (clipped)."""
@@ -36,20 +38,6 @@ def yaw_quat(yaw: float) -> np.ndarray:
     """The wxyz quaternion of a rotation by ``yaw`` (rad) about the world z axis: the hand frame with z
     vertical (up), x (fingers) pointing ``yaw`` left of straight ahead."""
     return np.array([np.cos(yaw / 2.0), 0.0, 0.0, np.sin(yaw / 2.0)])
-
-
-def quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Hamilton product ``a * b`` of wxyz quaternions (rotation b, then a, in the world frame)."""
-    w1, x1, y1, z1 = a
-    w2, x2, y2, z2 = b
-    return np.array(
-        [
-            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
-            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
-            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
-        ]
-    )
 
 
 def slerp(q0: np.ndarray, q1: np.ndarray, s: float) -> np.ndarray:

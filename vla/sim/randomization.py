@@ -17,6 +17,7 @@ import numpy as np
 from vla.errors import ConfigError
 from vla.sim import objects as obj
 from vla.sim.config import ConditionConfig
+from vla.sim.rotations import quat_mul
 from vla.sim.scene import KEY_LIGHT
 
 MOVE_SHIFT = 0.16
@@ -103,19 +104,6 @@ def _rotvec_quat(rotvec: np.ndarray) -> np.ndarray:
     return np.concatenate([[np.cos(angle / 2)], np.sin(angle / 2) * axis])
 
 
-def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    w1, x1, y1, z1 = a
-    w2, x2, y2, z2 = b
-    return np.array(
-        [
-            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
-            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
-            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
-        ]
-    )
-
-
 def sample(
     rng: np.random.Generator, c: ConditionConfig, cameras: tuple[str, ...] = ("head", "wrist")
 ) -> dict:
@@ -185,7 +173,7 @@ def apply(model, data, record: dict, defaults: ModelDefaults) -> None:
         c = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, name)
         model.cam_pos[c] = defaults.cam_pos[c] + np.asarray(cr["pos"])
         dq = _rotvec_quat(np.deg2rad(np.asarray(cr["rot_deg"])))
-        q = _quat_mul(defaults.cam_quat[c], dq)  # rotate about the camera's own axes
+        q = quat_mul(defaults.cam_quat[c], dq)  # rotate about the camera's own axes
         model.cam_quat[c] = q / np.linalg.norm(q)
 
 
