@@ -27,6 +27,10 @@ setup: $(VENV)/.installed
 test: setup
 	$(PY) -m pytest $(PYTEST_ARGS)
 
+# The whole pipeline at CPU scale (configs/experiment/demo.yaml); a rerun reuses finished stages.
+demo: setup
+	$(VENV)/bin/vla pipeline experiment=demo
+
 lint: setup
 	$(VENV)/bin/ruff check vla tests scripts
 	$(VENV)/bin/ruff format --check vla tests scripts

@@ -30,9 +30,13 @@ from vla.sim.config import SimConfig  # noqa: E402
 
 
 def _pin(core: int | None) -> None:
+    """Pin this process to the CPU with id ``core`` (an absolute id from the parent's affinity set)."""
     if core is not None and hasattr(os, "sched_setaffinity"):
-        cores = sorted(os.sched_getaffinity(0))
-        os.sched_setaffinity(0, {cores[core % len(cores)]})
+        os.sched_setaffinity(0, {core})
+
+
+def _cores() -> list[int]:
+    return sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else list(range(os.cpu_count()))
 
 
 def _actions(env, n: int) -> np.ndarray:
@@ -155,12 +159,12 @@ def _worker(args) -> dict:
     return bench_env(steps, size, core)
 
 
-def bench_two_processes(steps: int, size: int) -> dict:
+def bench_two_processes(steps: int, size: int, cores: list[int]) -> dict:
+    """Two spawned processes, each pinned to its own core (``cores`` holds the ids to use)."""
     ctx = mp.get_context("spawn")
-    n_cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     with ctx.Pool(2) as pool:
         w = time.perf_counter()
-        res = pool.map(_worker, [(steps, size, 0), (steps, size, 1 if n_cores > 1 else 0)])
+        res = pool.map(_worker, [(steps, size, cores[0]), (steps, size, cores[1 % len(cores)])])
         w = time.perf_counter() - w
     # the rate while both ran: each worker's own measured loop (setup excluded)
     total = sum(r["env_steps_per_s_wall"] for r in res)
@@ -279,23 +283,24 @@ def main(argv: list[str] | None = None) -> int:
             "loadavg_start": [round(v, 2) for v in os.getloadavg()],
         },
     }
+    cores = _cores()  # before any pinning: the single-process runs pin this process to cores[0]
     with Progress() as progress:
         job = progress.add_task("benchmarking", total=7)
-        res["physics"] = bench_physics(args.steps, 0)
+        res["physics"] = bench_physics(args.steps, cores[0])
         progress.advance(job)
-        res["render_fast"] = bench_render("fast", args.size, args.frames, 0)
+        res["render_fast"] = bench_render("fast", args.size, args.frames, cores[0])
         progress.advance(job)
         res["render_fast_full_meshes"] = bench_render(
-            "fast_full_meshes", args.size, max(10, args.frames // 10), 0
+            "fast_full_meshes", args.size, max(10, args.frames // 10), cores[0]
         )
         progress.advance(job)
-        res["render_full"] = bench_render("full", args.size, max(1, args.full_frames), 0)
+        res["render_full"] = bench_render("full", args.size, max(1, args.full_frames), cores[0])
         progress.advance(job)
-        res["env_1proc"] = bench_env(args.steps, args.size, 0)
+        res["env_1proc"] = bench_env(args.steps, args.size, cores[0])
         progress.advance(job)
-        res["env_2proc"] = bench_two_processes(args.steps, args.size)
+        res["env_2proc"] = bench_two_processes(args.steps, args.size, cores)
         progress.advance(job)
-        res["env_1proc_full_meshes"] = bench_env(max(10, args.steps // 10), args.size, 0, "fast_full_meshes")
+        res["env_1proc_full_meshes"] = bench_env(max(10, args.steps // 10), args.size, cores[0], "fast_full_meshes")
         progress.advance(job)
     res["ratio_2proc_wall"] = (
         res["env_2proc"]["total_steps_per_s_wall"] / res["env_1proc"]["env_steps_per_s_wall"]

@@ -216,6 +216,33 @@ def test_colour_jitter_stays_in_range_and_can_be_switched_off():
         AugmentConfig(shift=-1)
 
 
+def test_paraphrase_augmentation_uses_training_phrasings_only():
+    import yaml
+
+    from vla.config import CONFIG_DIR
+    from vla.data.dataset import task_phrasings
+
+    phr = task_phrasings()
+    assert len(phr) == 5 and all(len(v) >= 3 for v in phr.values())
+    heldout = {s for v in yaml.safe_load((CONFIG_DIR / "paraphrases" / "heldout.yaml").read_text()).values() for s in v}
+    assert not heldout & {s for v in phr.values() for s in v}
+    cup = "pick up the red cup"
+    aug = Augmenter(AugmentConfig(shift=0, brightness=0, contrast=0, saturation=0, paraphrase_prob=0.5), ["im"], phr)
+    texts = [cup] * 400 + ["an unknown sentence"] * 10
+    out = aug({"task": texts}, torch.Generator().manual_seed(0))["task"]
+    assert out[400:] == ["an unknown sentence"] * 10  # unknown instructions keep their text
+    replaced = [t for t in out[:400] if t != cup]
+    assert 150 < len(replaced) < 250 and set(replaced) <= set(phr[cup])
+    assert len(set(replaced)) == len(phr[cup])  # every paraphrase is drawn
+    again = aug({"task": texts}, torch.Generator().manual_seed(0))["task"]
+    assert again == out
+    never = Augmenter(AugmentConfig(paraphrase_prob=0.0), ["im"], phr)
+    batch = {"task": [cup]}
+    assert never(batch, torch.Generator())["task"] == [cup]
+    with pytest.raises(ConfigError, match="paraphrase_prob"):
+        AugmentConfig(paraphrase_prob=1.5)
+
+
 def test_missing_camera_and_non_datasets_are_one_line_errors(tmp_path, dataset_dir):
     with pytest.raises(DataError, match="no meta/info.json"):
         ChunkDataset(tmp_path, chunk_size=K)

@@ -8,13 +8,12 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from cli_helpers import ok, one_error_line, vla
 
 from vla.errors import DataError
 from vla.eval.harness import merge_runs, video_indices, write_run_files
@@ -23,35 +22,11 @@ from vla.eval.policies import LoadedPolicy, TimedPolicy, check_fits
 from vla.eval.report import markdown, summary_table, write_report
 from vla.eval.video import compose_frames, read_video, write_episode_video
 
-ROOT = Path(__file__).resolve().parents[1]
-VLA = [sys.executable, "-m", "vla.cli"]
 Z2 = 1.959963984540054**2
 
 
 def vla_eval(*args: str, timeout: float = 600) -> subprocess.CompletedProcess:
-    env = dict(os.environ)
-    env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
-    return subprocess.run(
-        [*VLA, "eval", *args, "progress=false"],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-        env=env,
-    )
-
-
-def ok(proc: subprocess.CompletedProcess) -> subprocess.CompletedProcess:
-    assert proc.returncode == 0, f"exit {proc.returncode}:\n{proc.stdout[-2000:]}\n{proc.stderr[-3000:]}"
-    return proc
-
-
-def one_error_line(proc: subprocess.CompletedProcess) -> str:
-    assert proc.returncode == 2, (proc.returncode, proc.stdout[-1000:], proc.stderr[-2000:])
-    lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
-    assert len(lines) == 1 and lines[0].startswith("error: "), proc.stderr
-    assert "Traceback" not in proc.stderr
-    return lines[0]
+    return vla("eval", *args, "progress=false", timeout=timeout)
 
 
 # ---------------------------------------------------------------------------------------------- Wilson

@@ -19,6 +19,7 @@ STAGES: dict[str, str] = {
     "grpo": "vla.stages.grpo",
     "eval": "vla.stages.eval",
     "render": "vla.stages.render",
+    "pipeline": "vla.stages.pipeline",
 }
 
 _HYDRA_FLAGS_NO_COMPOSE = ("--help", "-h", "--hydra-help", "--info", "-i", "--version", "--shell-completion", "-sc")
@@ -99,7 +100,6 @@ def validate(stage: str, schema: type, overrides: list[str], multirun: bool) -> 
     from hydra import compose, initialize_config_dir
 
     from vla.config import CONFIG_DIR, to_object
-    from vla.config.structured import one_line
     from vla.errors import VLAError
 
     user = [o for o in overrides if not o.lstrip("+~").startswith(("hydra.", "hydra/"))]

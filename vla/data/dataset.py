@@ -440,6 +440,10 @@ class AugmentConfig:
         the border replicated (DrQ's pad + random crop). 0 = off.
     brightness, contrast, saturation: colour jitter strengths: each factor is drawn uniformly from
         [1 - x, 1 + x] per image (torchvision's definitions). 0 = off.
+    paraphrase_prob: probability that a sample's instruction is replaced by one of its task's
+        ``paraphrases`` (``configs/task/*.yaml``, drawn uniformly): language variety for demonstrations
+        recorded with the canonical sentence. Held-out phrasings (``configs/paraphrases/``) are never used.
+        0 = off; instructions without a known task keep their text.
     """
 
     enabled: bool = True
@@ -447,6 +451,7 @@ class AugmentConfig:
     brightness: float = 0.1
     contrast: float = 0.1
     saturation: float = 0.1
+    paraphrase_prob: float = 0.5
 
     def __post_init__(self) -> None:
         if self.shift < 0:
@@ -455,28 +460,66 @@ class AugmentConfig:
             v = getattr(self, name)
             if not 0.0 <= v < 1.0:
                 raise ConfigError(f"augment.{name}={v} must be in [0, 1)")
+        if not 0.0 <= self.paraphrase_prob <= 1.0:
+            raise ConfigError(f"augment.paraphrase_prob={self.paraphrase_prob} must be in [0, 1]")
+
+
+def task_phrasings() -> dict[str, list[str]]:
+    """Each task's canonical instruction -> its training paraphrases (from ``configs/task/*.yaml``)."""
+    from vla.sim.tasks import expand_tasks, load_task
+
+    return {t.instruction: list(t.paraphrases) for t in expand_tasks(load_task("all")) if t.paraphrases}
 
 
 class Augmenter:
-    """Random shift and colour jitter on uint8 (B, 3, H, W) image tensors, in torch, on their device."""
+    """Random shift and colour jitter on uint8 (B, 3, H, W) image tensors, in torch, on their device;
+    and instruction paraphrasing (``phrasings``: canonical sentence -> alternatives)."""
 
-    def __init__(self, cfg: AugmentConfig, image_keys: Sequence[str]):
+    def __init__(
+        self, cfg: AugmentConfig, image_keys: Sequence[str], phrasings: dict[str, list[str]] | None = None
+    ):
         self.cfg = cfg
         self.image_keys = tuple(image_keys)
+        self.phrasings = dict(phrasings or {})
 
     @property
-    def active(self) -> bool:
+    def images_active(self) -> bool:
         c = self.cfg
         return c.enabled and (c.shift > 0 or c.brightness > 0 or c.contrast > 0 or c.saturation > 0)
 
+    @property
+    def text_active(self) -> bool:
+        return self.cfg.enabled and self.cfg.paraphrase_prob > 0 and bool(self.phrasings)
+
+    @property
+    def active(self) -> bool:
+        return self.images_active or self.text_active
+
     def __call__(self, batch: dict[str, Any], generator: torch.Generator) -> dict[str, Any]:
-        """A new batch with augmented images (other entries shared); draws from ``generator`` (CPU)."""
+        """A new batch with augmented images and instructions (other entries shared); draws from
+        ``generator`` (CPU): images first, then one uniform and one index per sample for the text."""
         if not self.active:
             return batch
         out = dict(batch)
-        for key in self.image_keys:
-            if key in batch:
-                out[key] = self.augment(batch[key], generator)
+        if self.images_active:
+            for key in self.image_keys:
+                if key in batch:
+                    out[key] = self.augment(batch[key], generator)
+        if self.text_active and TASK in batch:
+            out[TASK] = self.paraphrase(list(batch[TASK]), generator)
+        return out
+
+    def paraphrase(self, texts: list[str], generator: torch.Generator) -> list[str]:
+        """Replace each known instruction by one of its paraphrases with probability ``paraphrase_prob``."""
+        n = len(texts)
+        u = torch.rand(n, generator=generator)
+        pick = torch.rand(n, generator=generator)
+        out = []
+        for i, t in enumerate(texts):
+            alts = self.phrasings.get(t)
+            if alts and float(u[i]) < self.cfg.paraphrase_prob:
+                t = alts[min(int(float(pick[i]) * len(alts)), len(alts) - 1)]
+            out.append(t)
         return out
 
     def augment(self, images: torch.Tensor, generator: torch.Generator) -> torch.Tensor:

@@ -167,7 +167,8 @@ def run_episode(
     max_steps: int | None = None,
     policy_seed: int | None = None,
 ) -> EpisodeResult:
-    """Run one episode from ``env.reset(seed, task)`` until it terminates or is truncated.
+    """Run one episode from ``env.reset(seed, task)`` until it terminates, is truncated, or the policy
+    gives up (``policy.done`` with a ``policy.failure`` set, as the expert does after a failed retry).
 
     task: a ``TaskConfig`` to switch to (None keeps the env's task). instruction: overrides the task's
     sentence for this episode (paraphrase tests); None uses the task's own. max_steps: stop (truncate)
@@ -213,6 +214,8 @@ def run_episode(
         success = bool(info.get("success", False))
         if terminated or truncated or steps >= limit:
             break
+        if getattr(policy, "done", False) and getattr(policy, "failure", None):
+            break  # the policy gave up (the expert after a failed grasp retry): nothing more will happen
 
     failure = None if success else info.get("failure_mode") or "timeout"
     timings = {"env": t_env, "policy": t_policy}

@@ -32,7 +32,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from vla.data.dataset import Augmenter, ChunkDataset, StepSampler, eval_rows, split_episodes
+from vla.data.dataset import Augmenter, ChunkDataset, StepSampler, eval_rows, split_episodes, task_phrasings
 from vla.errors import ConfigError, DataError, VLAError
 from vla.keys import ACTION_DIM, STATE_DIM
 from vla.train.config import TrainConfig
@@ -211,7 +211,9 @@ class _Trainer:
         self.optimizer = build_optimizer(self.model, self.lr, cfg.weight_decay, backbone_lr)
         self.scheduler = warmup_cosine(self.optimizer, cfg.warmup_steps, cfg.steps, cfg.min_lr_ratio)
         self.ema = EMA(self.model, cfg.ema_decay) if cfg.ema else None
-        self.augment = Augmenter(cfg.augment, [f"observation.images.{c}" for c in cfg.policy.cameras])
+        self.augment = Augmenter(
+            cfg.augment, [f"observation.images.{c}" for c in cfg.policy.cameras], phrasings=task_phrasings()
+        )
         self.start_step = 0
         if resume_dir is not None:
             self.start_step = self._load_resume(resume_dir)

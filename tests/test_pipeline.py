@@ -1,0 +1,138 @@
+"""``vla pipeline``: override formatting, experiment validation, reuse decisions, and a real two-stage
+experiment (the expert through eval) whose rerun reuses the finished stage."""
+
+from __future__ import annotations
+
+import json
+import shlex
+
+import pytest
+import yaml
+from cli_helpers import ROOT, ok, one_error_line, vla
+
+from vla.config import CONFIG_DIR
+from vla.errors import ConfigError
+from vla.experiment import StageRun, format_value, parse_stages, plan, to_overrides
+
+
+def test_overrides_are_hydra_syntax():
+    args = {
+        "task": "all",
+        "sim": {"image_size": 64},
+        "video": True,
+        "instruction": "grab the cup's handle",
+        "raw": ["a/b", "c"],
+        "x": None,
+        "lr": 0.001,
+        "flag": "true",
+    }
+    out = to_overrides(args)
+    assert out == [
+        "task=all",
+        "sim.image_size=64",
+        "video=true",
+        "instruction='grab the cup\\'s handle'",
+        "raw=[a/b,c]",
+        "x=null",
+        "lr=0.001",
+        "flag='true'",
+    ]
+    assert shlex.split(shlex.join(out)) == out
+    assert format_value("data/demo/eval") == "data/demo/eval"
+
+
+def test_experiment_entries_are_validated_and_seeds_shift():
+    runs = parse_stages(
+        [{"collect": {"out": "o", "seed": 3}}, {"eval": {"out": "e", "seed": 100}}], seed_offset=2
+    )
+    assert [(r.stage, r.args["seed"]) for r in runs] == [("collect", 5), ("eval", 102)]
+    with pytest.raises(ConfigError, match="unknown stage 'fly'"):
+        parse_stages([{"fly": {"out": "o", "seed": 0}}])
+    with pytest.raises(ConfigError, match="has no seed"):
+        parse_stages([{"collect": {"out": "o"}}])
+    with pytest.raises(ConfigError, match="has no out"):
+        parse_stages([{"collect": {"seed": 0}}])
+    with pytest.raises(ConfigError, match="non-empty list"):
+        parse_stages([])
+
+
+def test_reuse_decisions_follow_the_outputs_on_disk(tmp_path):
+    conv = StageRun(0, "convert", {"out": str(tmp_path / "ds"), "seed": 0})
+    assert plan(conv) == ("run", [])
+    (tmp_path / "ds" / "meta").mkdir(parents=True)
+    (tmp_path / "ds" / "meta" / "vla_convert.yaml").write_text("raw: x\n")
+    assert plan(conv) == ("reuse", [])
+
+    train = StageRun(1, "train", {"out": str(tmp_path / "run"), "steps": 30, "seed": 0})
+    assert plan(train) == ("run", [])
+    last = tmp_path / "run" / "checkpoints" / "last"
+    last.mkdir(parents=True)
+    (last / "meta.json").write_text(json.dumps({"step": 20, "policy": "tiny"}))
+    assert plan(train) == ("resume", ["resume=true"])
+    (last / "meta.json").write_text(json.dumps({"step": 30, "policy": "tiny"}))
+    assert plan(train) == ("reuse", [])
+
+    ev = StageRun(2, "eval", {"out": str(tmp_path / "ev"), "seed": 0})
+    assert plan(ev) == ("run", [])
+    (tmp_path / "ev").mkdir()
+    (tmp_path / "ev" / "metrics.json").write_text("{}")
+    assert plan(ev) == ("reuse", [])
+    assert plan(StageRun(3, "collect", {"out": str(tmp_path / "c"), "seed": 0})) == ("run", [])
+
+
+def test_committed_experiments_compose():
+    names = sorted(p.stem for p in (CONFIG_DIR / "experiment").glob("*.yaml"))
+    assert {"demo", "act_cpu"} <= set(names)
+    for name in names:
+        proc = ok(vla("pipeline", f"experiment={name}", "dry_run=true", timeout=120))
+        assert "dry_run" in proc.stdout
+        stages = yaml.safe_load((CONFIG_DIR / "experiment" / f"{name}.yaml").read_text())["stages"]
+        for entry in stages:  # each stage's overrides compose and validate in that stage itself
+            ((stage, args),) = entry.items()
+            args = {
+                k: (str(v).replace("${root}", "/tmp/x") if isinstance(v, str) else v) for k, v in args.items()
+            }
+            if stage in ("convert",):
+                continue  # its raw dir must exist
+            if stage == "eval":
+                args["checkpoint"] = "expert"
+            ok(vla(stage, *to_overrides(args), "--cfg", "job", timeout=120))
+
+
+def test_bad_experiment_is_one_line():
+    line = one_error_line(vla("pipeline", "experiment=nope", timeout=120))
+    assert "unknown experiment 'nope'" in line
+
+
+def test_expert_eval_experiment_runs_then_reuses(tmp_path, monkeypatch):
+    exp_dir = tmp_path / "configs"
+    (exp_dir / "experiment").mkdir(parents=True)
+    for item in CONFIG_DIR.iterdir():  # a config tree with one more experiment in it
+        if item.name != "experiment":
+            (exp_dir / item.name).symlink_to(item)
+    root = tmp_path / "exp"
+    stage = {
+        "checkpoint": "expert",
+        "task": "pick_red_cup",
+        "episodes": 1,
+        "seed": 7,
+        "sim.image_size": 32,
+        "out": "${root}/eval",
+        "progress": False,
+    }
+    spec = {"name": "mini", "root": str(root), "stages": [{"eval": stage}]}
+    (exp_dir / "experiment" / "mini.yaml").write_text(
+        "# @package _global_\n" + yaml.safe_dump(spec, sort_keys=False)
+    )
+    monkeypatch.setenv("VLA_CONFIG_DIR", str(exp_dir))
+    first = ok(vla("pipeline", "experiment=mini", "seed=1", timeout=600, cwd=ROOT))
+    summary = json.loads((root / "pipeline.json").read_text())
+    assert [s["action"] for s in summary["stages"]] == ["run"]
+    metrics = json.loads((root / "eval" / "metrics.json").read_text())
+    assert metrics["overall"]["episodes"] == 1
+    assert json.loads((root / "eval" / "episodes.jsonl").read_text().splitlines()[0])["seed"] == 8
+    assert "mini: success" in first.stdout and "pick_red_cup" in first.stdout
+    ok(vla("pipeline", "experiment=mini", "seed=1", timeout=600, cwd=ROOT))
+    again = json.loads((root / "pipeline.json").read_text())
+    assert [s["action"] for s in again["stages"]] == ["reuse"]
+    assert again["eval"] == summary["eval"]

@@ -1,0 +1,184 @@
+"""Experiments: an ordered list of stage runs (collect, convert, train, grpo, eval) in one YAML file.
+
+An experiment (``configs/experiment/<name>.yaml``) names a ``root`` directory and ``stages``, each a
+one-key mapping ``<stage>: {key: value, ...}`` of that stage's Hydra overrides. ``vla pipeline
+experiment=<name>`` runs them in order, each as its own ``vla <stage>`` process, so the stages still pass
+their artefacts through files on disk exactly as when a user types the commands. A rerun reuses what is
+done:
+
+- collect reruns (it is resumable: complete episodes are kept, so a finished collect only re-checks them);
+- convert is skipped when its ``out`` holds a finished dataset (``meta/vla_convert.yaml``);
+- train and grpo are skipped when ``out/checkpoints/last`` is at the requested ``steps`` / ``iterations``
+  and resumed (``resume=true``) when it is behind;
+- eval is skipped when ``out/metrics.json`` exists.
+
+Every stage entry states its ``seed``; the pipeline's own ``seed`` is added to each, so ``seed=1`` gives
+a whole independent replicate with the seeds of every stage shifted alike (collect and eval stay disjoint).
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import subprocess
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from vla.errors import ConfigError, DataError
+
+RUNNABLE = ("collect", "convert", "train", "grpo", "eval")
+"""Stages an experiment may contain, in the order a pipeline normally runs them."""
+
+_PLAIN = re.compile(r"^[\w./:@+\-]+$")
+
+
+def format_value(v: Any) -> str:
+    """A Python value as a Hydra override value: ``true``, ``null``, ``[a,b]``, quoted strings when needed."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if v is None:
+        return "null"
+    if isinstance(v, int | float):
+        return repr(v)
+    if isinstance(v, list | tuple):
+        return "[" + ",".join(format_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        raise ConfigError(f"a dict value {v!r} cannot be one override: write its keys as key.sub: value")
+    s = str(v)
+    if _PLAIN.match(s) and s not in ("true", "false", "null"):
+        return s
+    return "'" + s.replace("\\", "\\\\").replace("'", "\\'") + "'"
+
+
+def to_overrides(args: dict[str, Any], prefix: str = "") -> list[str]:
+    """``{"task": "all", "sim": {"image_size": 64}}`` -> ``["task=all", "sim.image_size=64"]`` (order kept)."""
+    out: list[str] = []
+    for k, v in args.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict):
+            out += to_overrides(v, prefix=key + ".")
+        else:
+            out.append(f"{key}={format_value(v)}")
+    return out
+
+
+@dataclass
+class StageRun:
+    """One entry of an experiment: the stage name, its overrides (as a mapping) and its index."""
+
+    index: int
+    stage: str
+    args: dict[str, Any]
+
+    @property
+    def label(self) -> str:
+        return f"{self.index + 1}:{self.stage}"
+
+    def get(self, key: str, default: Any = None) -> Any:
+        return self.args.get(key, default)
+
+
+def parse_stages(stages: Any, seed_offset: int = 0) -> list[StageRun]:
+    """Validate an experiment's ``stages`` list; shift every stage's ``seed`` by ``seed_offset``."""
+    if not isinstance(stages, list) or not stages:
+        raise ConfigError("experiment.stages must be a non-empty list of `- <stage>: {overrides}` entries")
+    runs = []
+    for i, entry in enumerate(stages):
+        if not isinstance(entry, dict) or len(entry) != 1:
+            raise ConfigError(
+                f"experiment stage {i + 1} must be one `<stage>: {{key: value}}` mapping, got {entry!r}"
+            )
+        ((stage, args),) = entry.items()
+        if stage not in RUNNABLE:
+            raise ConfigError(
+                f"experiment stage {i + 1}: unknown stage {stage!r}; choose one of {', '.join(RUNNABLE)}"
+            )
+        args = dict(args or {})
+        if "out" not in args:
+            raise ConfigError(
+                f"experiment stage {i + 1} ({stage}) has no out: every stage must name its output dir"
+            )
+        if "seed" not in args:
+            raise ConfigError(
+                f"experiment stage {i + 1} ({stage}) has no seed: state each stage's seed so runs are reproducible"
+            )
+        args["seed"] = int(args["seed"]) + int(seed_offset)
+        runs.append(StageRun(i, stage, args))
+    return runs
+
+
+def _last_step(out: Path) -> int | None:
+    meta = out / "checkpoints" / "last" / "meta.json"
+    if not meta.is_file():
+        return None
+    try:
+        return int(json.loads(meta.read_text())["step"])
+    except (ValueError, KeyError, json.JSONDecodeError) as ex:
+        raise DataError(
+            f"{meta} is unreadable ({ex}); delete {out} or pass overwrite=true to that stage"
+        ) from None
+
+
+def plan(run: StageRun) -> tuple[str, list[str]]:
+    """What to do for one stage: ``("run" | "resume" | "reuse", extra overrides)``."""
+    out = Path(str(run.args["out"]))
+    if run.stage == "convert":
+        return ("reuse", []) if (out / "meta" / "vla_convert.yaml").is_file() else ("run", [])
+    if run.stage == "eval":
+        return ("reuse", []) if (out / "metrics.json").is_file() else ("run", [])
+    if run.stage in ("train", "grpo"):
+        step = _last_step(out)
+        if step is None:
+            return "run", []
+        want_key = "steps" if run.stage == "train" else "iterations"
+        want = run.get(want_key)
+        if want is not None and step >= int(want):
+            return "reuse", []
+        return "resume", ["resume=true"]
+    return "run", []  # collect: resumable by itself
+
+
+@dataclass
+class StageOutcome:
+    label: str
+    stage: str
+    action: str
+    seconds: float
+    command: list[str] = field(default_factory=list)
+
+
+def run_stage_process(run: StageRun, extra: list[str]) -> tuple[list[str], int]:
+    cmd = [sys.executable, "-m", "vla.cli", run.stage, *to_overrides(run.args), *extra]
+    return cmd, subprocess.call(cmd)
+
+
+def eval_rows(runs: list[StageRun]) -> list[dict[str, Any]]:
+    """One row per (eval stage, task) from each eval's ``metrics.json``."""
+    rows = []
+    for r in runs:
+        if r.stage != "eval":
+            continue
+        path = Path(str(r.args["out"])) / "metrics.json"
+        if not path.is_file():
+            continue
+        m = json.loads(path.read_text())
+        for task, t in m.get("tasks", {}).items():
+            rows.append(
+                {
+                    "eval": str(r.args["out"]),
+                    "task": task,
+                    **{k: t.get(k) for k in ("episodes", "successes", "success_rate", "ci95")},
+                }
+            )
+        o = m.get("overall", {})
+        rows.append(
+            {
+                "eval": str(r.args["out"]),
+                "task": "overall",
+                **{k: o.get(k) for k in ("episodes", "successes", "success_rate")},
+                "ci95": o.get("ci95"),
+            }
+        )
+    return rows

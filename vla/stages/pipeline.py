@@ -1,0 +1,144 @@
+"""``vla pipeline experiment=<name> [seed=<S>] [only=[stage,...]] [dry_run=true]``: run an experiment.
+
+An experiment (``configs/experiment/<name>.yaml``, see :mod:`vla.experiment`) is an ordered list of stage
+runs; each runs as its own ``vla <stage>`` process and a rerun reuses the stages already done.
+``make demo`` is ``vla pipeline experiment=demo``. Writes ``<root>/pipeline.json`` (what ran, how long,
+the eval results) and ends with one success table over every eval stage.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from vla.errors import ConfigError
+
+HELP = "run an experiment (configs/experiment/): collect -> convert -> train -> eval, reusing finished stages"
+
+
+@dataclass
+class PipelineConfig:
+    """name: the experiment's name; root: its output folder; stages: the ordered stage runs (each
+    ``<stage>: {override: value}``); seed: added to every stage's seed (a replicate); only: run just these
+    stage names (e.g. ``only=[eval]``); dry_run: print the commands without running them."""
+
+    name: str = "experiment"
+    root: str = "data/experiments/experiment"
+    stages: list[Any] = field(default_factory=list)
+    seed: int = 0
+    only: list[str] = field(default_factory=list)
+    dry_run: bool = False
+
+    def __post_init__(self) -> None:
+        from vla.experiment import RUNNABLE, parse_stages
+
+        for s in self.only:
+            if s not in RUNNABLE:
+                raise ConfigError(f"only={s!r}: choose among {', '.join(RUNNABLE)}")
+        parse_stages(self.stages, self.seed)  # validates
+
+
+SCHEMA = PipelineConfig
+
+
+def _table(rows: list[dict[str, Any]], title: str):
+    from rich.table import Table
+
+    t = Table(title=title)
+    for col, just in (
+        ("eval", "left"),
+        ("task", "left"),
+        ("episodes", "right"),
+        ("successes", "right"),
+        ("success", "right"),
+        ("95% CI", "right"),
+    ):
+        t.add_column(col, justify=just)
+    for r in rows:
+        ci = r.get("ci95")
+        rate = r.get("success_rate")
+        t.add_row(
+            r["eval"],
+            r["task"],
+            str(r.get("episodes")),
+            str(r.get("successes")),
+            "-" if rate is None else f"{100 * rate:.1f}%",
+            "-" if not ci else f"[{100 * ci[0]:.0f}, {100 * ci[1]:.0f}]",
+        )
+    return t
+
+
+def run(cfg: PipelineConfig) -> dict[str, Any]:
+    import shlex
+
+    from rich.console import Console
+
+    from vla.data.atomic import atomic_write_json
+    from vla.experiment import eval_rows, parse_stages, plan, run_stage_process, to_overrides
+
+    console = Console()
+    runs = parse_stages(cfg.stages, cfg.seed)
+    selected = [r for r in runs if not cfg.only or r.stage in cfg.only]
+    console.print(f"pipeline {cfg.name}: {len(selected)} of {len(runs)} stages -> {cfg.root}")
+    outcomes = []
+    t_all = time.perf_counter()
+    for r in selected:
+        action, extra = plan(r)
+        cmd = ["vla", r.stage, *to_overrides(r.args), *extra]
+        console.rule(f"[bold]{r.label}[/] {action}")
+        console.print(shlex.join(cmd), markup=False, highlight=False, soft_wrap=True)
+        if cfg.dry_run or action == "reuse":
+            outcomes.append(
+                {
+                    "stage": r.label,
+                    "action": "dry_run" if cfg.dry_run else action,
+                    "seconds": 0.0,
+                    "command": shlex.join(cmd),
+                }
+            )
+            continue
+        t0 = time.perf_counter()
+        _, rc = run_stage_process(r, extra)
+        seconds = time.perf_counter() - t0
+        outcomes.append(
+            {
+                "stage": r.label,
+                "action": action,
+                "seconds": round(seconds, 1),
+                "command": shlex.join(cmd),
+                "exit_code": rc,
+            }
+        )
+        if rc != 0:
+            console.print(
+                f"[red]error: stage {r.label} exited with code {rc}; fix it and rerun "
+                f"`vla pipeline experiment={cfg.name}` (finished stages are reused)[/]"
+            )
+            raise SystemExit(rc)
+    total = time.perf_counter() - t_all
+    rows = eval_rows(runs)
+    summary = {
+        "name": cfg.name,
+        "root": cfg.root,
+        "seed": cfg.seed,
+        "seconds": round(total, 1),
+        "stages": outcomes,
+        "eval": rows,
+    }
+    if not cfg.dry_run:
+        Path(cfg.root).mkdir(parents=True, exist_ok=True)
+        atomic_write_json(Path(cfg.root) / "pipeline.json", summary)
+    from rich.table import Table
+
+    st = Table(title=f"pipeline {cfg.name}: {total / 60:.1f} min")
+    st.add_column("stage")
+    st.add_column("action")
+    st.add_column("seconds", justify="right")
+    for o in outcomes:
+        st.add_row(o["stage"], o["action"], f"{o['seconds']:.0f}")
+    console.print(st)
+    if rows:
+        console.print(_table(rows, f"{cfg.name}: success"))
+    return summary
