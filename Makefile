@@ -31,6 +31,10 @@ test: setup
 demo: setup
 	$(VENV)/bin/vla pipeline experiment=demo
 
+# Every performance number side by side (scripts/bench.py, short mode: under 15 min here) -> bench/results.md
+bench: setup
+	$(PY) scripts/bench.py $(BENCH_ARGS)
+
 lint: setup
 	$(VENV)/bin/ruff check vla tests scripts
 	$(VENV)/bin/ruff format --check vla tests scripts

@@ -161,6 +161,71 @@ def lerobot_act(cfg: dict, size: int, k: int):
     return ACTPolicy(lcfg)
 
 
+def _percentiles(ms: list[float]) -> dict[str, float]:
+    ms = sorted(ms)
+    return {"p50": statistics.median(ms), "p95": ms[min(len(ms) - 1, int(0.95 * len(ms)))]}
+
+
+def bench_lerobot_latency(args) -> dict:
+    """Batch-1 latency of a matched ACT (resnet18 backbone, the CPU config's width and layers): ours fp32 and
+    int8 (``predict_chunk``: numpy in, radians out) against lerobot's ACTPolicy (``predict_action_chunk`` on
+    a ready tensor batch, and ``select_action`` as a 30 Hz loop calls it: one chunk per ``n_action_steps``)."""
+    size = args.sizes[0]
+    threads = args.threads[0]
+    torch.set_num_threads(threads)
+    cfg = cpu_config("act")
+    cfg.update(backbone="resnet18")
+    k = cfg["chunk_size"]
+    torch.manual_seed(0)
+    ours = make_policy(cfg, unit_normalization(), PolicyFeatures(("head", "wrist"), (size, size))).eval()
+    theirs = lerobot_act(cfg, size, k).eval()
+    res = {
+        "image_size": size,
+        "threads": threads,
+        "chunk_size": k,
+        "params_ours": ours.num_params(),
+        "params_lerobot": sum(p.numel() for p in theirs.parameters()),
+    }
+    res["ours_fp32"] = latency_ms(LearnedPolicy(ours, num_threads=threads), size, args.iters, args.warmup)
+    if not args.no_int8:
+        q = quantize_dynamic_int8(ours)
+        res["ours_int8"] = latency_ms(LearnedPolicy(q, num_threads=threads), size, args.iters, args.warmup)
+    g = torch.Generator().manual_seed(0)
+    batch = {
+        OBS_HEAD: torch.rand(1, 3, size, size, generator=g),
+        OBS_WRIST: torch.rand(1, 3, size, size, generator=g),
+        OBS_STATE: torch.randn(1, 31, generator=g),
+    }
+    with torch.inference_mode():
+        for _ in range(args.warmup):
+            theirs.predict_action_chunk(batch)
+        wall = []
+        for _ in range(args.iters):
+            t = time.perf_counter()
+            theirs.predict_action_chunk(batch)
+            wall.append((time.perf_counter() - t) * 1e3)
+        res["lerobot_predict_action_chunk"] = _percentiles(wall)
+        theirs.reset()
+        wall = []
+        for _ in range(args.iters * k // 2):
+            t = time.perf_counter()
+            theirs.select_action(batch)
+            wall.append((time.perf_counter() - t) * 1e3)
+        sel = _percentiles(wall)
+        sel["mean"] = statistics.fmean(wall)
+        sel["per_chunk_call_p50"] = statistics.median(sorted(wall)[-len(wall) // k :])
+        res["lerobot_select_action"] = sel
+    res["ratio_lerobot_over_ours_fp32_p50"] = (
+        res["lerobot_predict_action_chunk"]["p50"] / res["ours_fp32"]["p50"]
+    )
+    if "ours_int8" in res:
+        res["ratio_lerobot_over_ours_int8_p50"] = (
+            res["lerobot_predict_action_chunk"]["p50"] / res["ours_int8"]["p50"]
+        )
+    print(json.dumps(res), flush=True)
+    return res
+
+
 def bench_train(args) -> list[dict]:
     """Train-step samples/s: our ACT (resnet18) vs lerobot's ACTPolicy, matched, on one synthetic batch."""
     rows = []
@@ -243,6 +308,11 @@ def main() -> None:
     p.add_argument("--no-int8", action="store_true")
     p.add_argument("--no-latency", action="store_true")
     p.add_argument("--train-compare", action="store_true")
+    p.add_argument(
+        "--lerobot-latency",
+        action="store_true",
+        help="matched ACT latency: ours fp32/int8 vs lerobot's ACTPolicy",
+    )
     p.add_argument("--train-size", type=int, default=64)
     p.add_argument("--train-batch", type=int, default=8)
     p.add_argument("--train-dim", type=int, default=512)
@@ -307,6 +377,22 @@ def main() -> None:
                 f"{r.get('int8_speedup_p50', nan):.2f}",
                 f"{r.get('int8_speedup_cpu_p50', nan):.2f}",
             )
+        console.print(t)
+    if args.lerobot_latency:
+        r = result["lerobot_latency"] = bench_lerobot_latency(args)
+        t = Table(
+            title=f"Matched ACT (resnet18) batch-1 latency, ms, {r['image_size']}px, {r['threads']} thread(s)"
+        )
+        for c in ("call", "p50", "p95"):
+            t.add_column(c, justify="right")
+        for label, key in (
+            ("ours fp32 predict_chunk", "ours_fp32"),
+            ("ours int8 predict_chunk", "ours_int8"),
+            ("lerobot predict_action_chunk", "lerobot_predict_action_chunk"),
+            ("lerobot select_action", "lerobot_select_action"),
+        ):
+            if key in r:
+                t.add_row(label, f"{r[key]['p50']:.2f}", f"{r[key]['p95']:.2f}")
         console.print(t)
     if args.train_compare:
         rows = result["train"] = bench_train(args)

@@ -302,6 +302,10 @@ def verify(
                     )
 
 
+DEFAULT_VIDEO_FILE_MB = 16
+"""New mp4 file per camera past this size: bounds lerobot's per-episode remux of the growing file."""
+
+
 def convert(
     raw: Sequence[Path | str] | Path | str,
     out: Path | str,
@@ -312,6 +316,7 @@ def convert(
     vcodec: str = DEFAULT_VCODEC,
     crf: int | None = DEFAULT_CRF,
     progress: bool = True,
+    video_file_mb: int = DEFAULT_VIDEO_FILE_MB,
 ) -> ConvertReport:
     """Convert raw HDF5 episode directories into a LeRobot v3.0 dataset at ``out``.
 
@@ -325,6 +330,9 @@ def convert(
       vcodec: a lerobot codec name (``h264``, ``hevc``, ``libsvtav1``, ...); crf: its quality (None =
         lerobot default).
       progress: show a rich progress bar.
+      video_file_mb: the size (MB) at which lerobot starts a new mp4 per camera. lerobot appends each
+        episode to the current file by remuxing the whole file, so this bounds that cost per episode
+        (with lerobot's default of 200 MB a conversion grows quadratically with its length).
 
     Every kept episode is read and validated in full before any of its frames are added; a corrupt or
     truncated file is skipped and named in ``ConvertReport.skipped``. Mismatched fps, joint names or
@@ -366,6 +374,7 @@ def convert(
             encoder_queue_maxsize=max_len + 1,
             image_writer_threads=2 if images == "png" else 0,
             video_backend="pyav",
+            video_files_size_in_mb=video_file_mb,
         )
         try:
             expected = _write_episodes(ds, plans, skipped, bar, task_id, timings)

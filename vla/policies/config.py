@@ -31,6 +31,19 @@ def _positive_int(cfg: Any, *names: str) -> None:
         _check(isinstance(v, int) and not isinstance(v, bool) and v > 0, n, v, "a positive integer")
 
 
+def _check_token_head(cfg: Any) -> None:
+    """The discretized action head's fields: ``n_bins`` in [2, 65536], ``label_smoothing`` in [0, 1)."""
+    n = cfg.n_bins
+    _check(
+        isinstance(n, int) and not isinstance(n, bool) and 2 <= n <= 65536,
+        "n_bins",
+        n,
+        "an integer in [2, 65536]",
+    )
+    ls = cfg.label_smoothing
+    _check(isinstance(ls, (int, float)) and 0 <= ls < 1, "label_smoothing", ls, "0 <= x < 1")
+
+
 def _as_tuple(value: Any, name: str, item_type: type) -> tuple:
     if isinstance(value, str) or not isinstance(value, Iterable):
         raise ConfigError(f"policy.{name}={value!r} is invalid: expected a list of {item_type.__name__}")

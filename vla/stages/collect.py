@@ -67,14 +67,7 @@ class CollectConfig(SceneStageConfig):
     def __post_init__(self) -> None:
         from vla.data.episodes import COMPRESSIONS
 
-        if int(self.episodes) < 1:
-            raise ConfigError(f"episodes must be >= 1, got {self.episodes}")
-        if int(self.seed) < 0:
-            raise ConfigError(f"seed must be >= 0, got {self.seed}")
-        if int(self.workers) < 1:
-            raise ConfigError(f"workers must be >= 1, got {self.workers}")
-        if int(self.shards) < 1 or not 0 <= int(self.shard) < int(self.shards):
-            raise ConfigError(f"need 0 <= shard < shards, got shard={self.shard} shards={self.shards}")
+        self.check_run_fields()
         if not str(self.out).strip():
             raise ConfigError("out must name a directory, e.g. out=data/episodes")
         if self.compression not in COMPRESSIONS:

@@ -19,7 +19,8 @@ HELP = "convert HDF5 episodes (one or more collect dirs) to a LeRobot v3 dataset
 class ConvertConfig:
     """raw: collect output dir(s); out: the dataset root to create; repo_id: stored LeRobot id (nothing uploads).
 
-    images: ``video`` (mp4, ``vcodec`` at ``crf``) or ``png``; include_failed: keep success=false episodes;
+    images: ``video`` (mp4, ``vcodec`` at ``crf``) or ``png``; video_file_mb: start a new mp4 per camera past
+    this size (bounds lerobot's remux of the growing file per episode); include_failed: keep success=false episodes;
     overwrite: replace an existing ``out``; seed: unused by the conversion itself (deterministic), kept so
     every stage takes one.
     """
@@ -30,6 +31,7 @@ class ConvertConfig:
     images: str = "video"
     vcodec: str = "h264"
     crf: int = 18
+    video_file_mb: int = 16
     include_failed: bool = False
     overwrite: bool = False
     progress: bool = True
@@ -40,6 +42,8 @@ class ConvertConfig:
         self.raw = [str(r) for r in raw]
         if not self.raw:
             raise ConfigError("raw is empty: pass raw=<collect dir> or raw=[dir1,dir2]")
+        if int(self.video_file_mb) < 1:
+            raise ConfigError(f"video_file_mb={self.video_file_mb} must be >= 1 (MB)")
         if self.images not in ("video", "png"):
             raise ConfigError(f"images={self.images!r}: choose images=video or images=png")
         for r in self.raw:
@@ -66,6 +70,7 @@ def run(cfg: ConvertConfig):
         vcodec=cfg.vcodec,
         crf=cfg.crf,
         progress=cfg.progress,
+        video_file_mb=cfg.video_file_mb,
     )
     save_config(cfg, Path(cfg.out) / "meta" / "vla_convert.yaml")
     console = Console()

@@ -79,16 +79,9 @@ class EvalConfig(SceneStageConfig):
         self.merge = [str(m) for m in self.merge]
         if self.merge:
             return  # a merge reads everything else from the shards
-        if int(self.episodes) < 1:
-            raise ConfigError(f"episodes must be >= 1, got {self.episodes}")
-        if int(self.seed) < 0:
-            raise ConfigError(f"seed must be >= 0, got {self.seed}")
-        if int(self.workers) < 1:
-            raise ConfigError(f"workers must be >= 1, got {self.workers}")
+        self.check_run_fields()
         if int(self.threads) < 1:
             raise ConfigError(f"threads must be >= 1, got {self.threads}")
-        if int(self.shards) < 1 or not 0 <= int(self.shard) < int(self.shards):
-            raise ConfigError(f"need 0 <= shard < shards, got shard={self.shard} shards={self.shards}")
         if int(self.video_episodes) < 0:
             raise ConfigError(f"video_episodes must be >= 0, got {self.video_episodes}")
         if self.video and "head" not in self.sim.cameras:

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-from vla.policies.config import PolicyConfig, _as_tuple, _check, _positive_int
+from vla.policies.config import PolicyConfig, _as_tuple, _check, _check_token_head, _positive_int
 
 HEADS = ("continuous", "tokens")
 
@@ -49,18 +49,7 @@ class TinyConfig(PolicyConfig):
             "a non-empty list of positive ints",
         )
         _positive_int(self, "keypoints", "state_hidden", "lang_dim", "hidden_dim", "n_layers", "token_dim")
-        _check(
-            isinstance(self.n_bins, int) and not isinstance(self.n_bins, bool) and 2 <= self.n_bins <= 65536,
-            "n_bins",
-            self.n_bins,
-            "an integer in [2, 65536]",
-        )
-        _check(
-            isinstance(self.label_smoothing, (int, float)) and 0 <= self.label_smoothing < 1,
-            "label_smoothing",
-            self.label_smoothing,
-            "0 <= x < 1",
-        )
+        _check_token_head(self)
         _check(
             isinstance(self.dropout, (int, float)) and 0 <= self.dropout < 1,
             "dropout",

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-from vla.policies.config import TransformerPolicyConfig, _check
+from vla.policies.config import TransformerPolicyConfig, _check_token_head
 
 
 @dataclass
@@ -23,15 +23,4 @@ class TokenConfig(TransformerPolicyConfig):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        _check(
-            isinstance(self.n_bins, int) and not isinstance(self.n_bins, bool) and 2 <= self.n_bins <= 65536,
-            "n_bins",
-            self.n_bins,
-            "an integer in [2, 65536]",
-        )
-        _check(
-            isinstance(self.label_smoothing, (int, float)) and 0 <= self.label_smoothing < 1,
-            "label_smoothing",
-            self.label_smoothing,
-            "0 <= x < 1",
-        )
+        _check_token_head(self)
