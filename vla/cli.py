@@ -149,7 +149,12 @@ def run_stage(stage: str, argv: list[str]) -> None:
             raise SystemExit(130) from None
 
     sys.argv = [f"vla-{stage}", *argv]
-    _main()
+    try:
+        _main()
+    except ValueError as ex:  # Hydra's own flag checks (e.g. --cfg together with -m)
+        if "can be specified" in str(ex):
+            _fail(f"{ex} (use `vla {stage} --cfg job key=value` without -m to print a config)")
+        raise
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -24,7 +24,7 @@ stages:
       policy.language: minilm
       dataset: ${root}/lerobot
       out: ${root}/act
-      steps: 6000
+      steps: 7500
       batch_size: 32
       val_episodes: 25
       val_every: 1000
