@@ -1,12 +1,16 @@
 #!/usr/bin/env python
-"""Benchmark the analytic expert: success per task and condition, failure modes, IK cost per tick.
+"""Benchmark the analytic expert: success and falls per task and condition, failure modes, IK cost per tick.
 
-Physics only (no cameras). Episode i of a task uses seed ``seed + i``; every task gets the same seeds.
+Physics only (no cameras). ``--robot g1_standing`` runs the standing G1: the expert's 31-D actions go
+through the whole-body balance layer (``vla.sim.balance``) like any policy's, and falls are counted.
+Episode i of a task uses seed ``seed + i``; every task gets the same seeds.
 Runs through the shared rollout pool (``vla.rollout.workers.run_jobs``, spawn workers), so it measures
 the same loop that ``vla collect`` runs.
 
     MENAGERIE_ROOT=../shared/menagerie .venv/bin/python scripts/bench_expert.py \
-        --episodes 50 --conditions nominal randomized --workers 2 --out bench_expert.json
+        --episodes 50 --conditions nominal randomized --workers 2 --out bench/expert.json
+    .venv/bin/python scripts/bench_expert.py --robot g1_standing --conditions nominal \
+        --out bench/standing.json
 """
 
 from __future__ import annotations
@@ -30,6 +34,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--tasks", nargs="+", default=ALL_TASKS)
     p.add_argument("--episodes", type=int, default=50, help="episodes per task and condition")
     p.add_argument("--conditions", nargs="+", default=["nominal", "randomized"])
+    p.add_argument("--robot", default="g1_fixed", help="g1_fixed | g1_standing (configs/robot/)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--out", type=Path, default=None, help="write the per-episode rows and summary as JSON")
@@ -50,10 +55,13 @@ def main(argv: list[str] | None = None) -> int:
     if args.episodes < 1 or args.workers < 1:
         console.print("error: --episodes and --workers must be >= 1")
         return 2
+    if args.out is not None and args.out.exists():
+        console.print(f"error: {args.out} exists; choose another --out or delete it")
+        return 2
     try:
         tasks = {name: load_task(name) for name in args.tasks}
         conditions = {name: load_condition(name) for name in args.conditions}
-        robot = load_robot("g1_fixed")
+        robot = load_robot(args.robot)
     except VLAError as e:
         console.print(f"error: {e}")
         return 2
@@ -85,28 +93,33 @@ def main(argv: list[str] | None = None) -> int:
                 "task": r.task,
                 "seed": r.seed,
                 "success": r.success,
+                "fell": r.failure_mode == "fell",
                 "steps": r.steps,
                 "failure_mode": r.failure_mode,
                 "expert_failure": ps.get("failure"),
                 "grasp_attempts": ps.get("grasp_attempts"),
                 "retried": ps.get("retried"),
-                "ik_ms_per_tick": ps.get("ik_ms_per_tick"),
+                "ik_ms_per_tick": ps.get("ik_ms_per_tick") or 0.0,
+                "balance_ms_per_tick": ps.get("balance_ms_per_tick") or 0.0,
                 "env_ms_per_step": 1000.0 * r.timings.get("env", 0.0) / max(r.steps, 1),
                 "events": r.events,
             }
             rows.append(row)
             per_task[r.task].append(row)
         table = Table(
-            title=f"expert, condition {cname} ({args.episodes} episodes per task, {wall:.0f} s wall)"
+            title=f"expert on {args.robot}, condition {cname} "
+            f"({args.episodes} episodes per task, {wall:.0f} s wall)"
         )
         for col in (
             "task",
             "success",
             "rate",
+            "falls",
             "retried",
             "failures",
             "other objects disturbed",
             "IK ms/tick",
+            "balance ms/tick",
         ):
             table.add_column(col)
         summary[cname] = {}
@@ -123,25 +136,31 @@ def main(argv: list[str] | None = None) -> int:
             disturbed = sum(1 for r in rs if any(r["events"].values()))
             retried = sum(1 for r in rs if r["retried"])
             ik = sum(r["ik_ms_per_tick"] for r in rs) / max(len(rs), 1)
+            bal = sum(r["balance_ms_per_tick"] for r in rs) / max(len(rs), 1)
+            falls = sum(r["fell"] for r in rs)
             fail_seeds = [r["seed"] for r in rs if not r["success"]]
             summary[cname][name] = {
                 "episodes": len(rs),
                 "successes": k,
                 "rate": k / max(len(rs), 1),
+                "falls": falls,
                 "retried": retried,
                 "failures": {m: len(v) for m, v in fails.items()},
                 "failed_seeds": fail_seeds,
                 "disturbed_other_objects": disturbed,
                 "ik_ms_per_tick": ik,
+                "balance_ms_per_tick": bal,
             }
             table.add_row(
                 name,
                 f"{k}/{len(rs)}",
                 f"{100.0 * k / max(len(rs), 1):.0f}%",
+                str(falls),
                 str(retried),
                 "; ".join(f"{m}: seeds {seeds}" for m, seeds in fails.items()) or "-",
                 str(disturbed),
                 f"{ik:.3f}",
+                f"{bal:.3f}",
             )
         all_ik = [r["ik_ms_per_tick"] for r in rows if r["condition"] == cname]
         all_env = [r["env_ms_per_step"] for r in rows if r["condition"] == cname]
@@ -150,6 +169,7 @@ def main(argv: list[str] | None = None) -> int:
             "ik_ms_per_tick_mean": sum(all_ik) / len(all_ik),
             "env_ms_per_step_mean": sum(all_env) / len(all_env),
             "workers": args.workers,
+            "robot": args.robot,
         }
         console.print(table)
         console.print(
