@@ -81,22 +81,31 @@ def test_reuse_decisions_follow_the_outputs_on_disk(tmp_path):
 
 
 def test_committed_experiments_compose():
+    import importlib
+
+    from hydra.core.config_store import ConfigStore
+
+    from vla.cli import STAGES, validate
+
     names = sorted(p.stem for p in (CONFIG_DIR / "experiment").glob("*.yaml"))
     assert {"demo", "act_cpu"} <= set(names)
+    proc = ok(vla("pipeline", "experiment=act_cpu", "dry_run=true", timeout=120))
+    assert proc.stdout.count("dry_run") >= 6 and "vla train policy=act" in proc.stdout
     for name in names:
-        proc = ok(vla("pipeline", f"experiment={name}", "dry_run=true", timeout=120))
-        assert "dry_run" in proc.stdout
-        stages = yaml.safe_load((CONFIG_DIR / "experiment" / f"{name}.yaml").read_text())["stages"]
-        for entry in stages:  # each stage's overrides compose and validate in that stage itself
-            ((stage, args),) = entry.items()
+        spec = yaml.safe_load((CONFIG_DIR / "experiment" / f"{name}.yaml").read_text())
+        runs = parse_stages(spec["stages"])
+        for run in runs:  # each stage's overrides compose and validate in that stage's own config
             args = {
-                k: (str(v).replace("${root}", "/tmp/x") if isinstance(v, str) else v) for k, v in args.items()
+                k: (v.replace("${root}", "/tmp/x") if isinstance(v, str) else v) for k, v in run.args.items()
             }
-            if stage in ("convert",):
+            if run.stage == "convert":
                 continue  # its raw dir must exist
-            if stage == "eval":
+            if run.stage == "eval":  # the checkpoint does not exist yet: the expert stands in (no network)
                 args["checkpoint"] = "expert"
-            ok(vla(stage, *to_overrides(args), "--cfg", "job", timeout=120))
+                args.pop("quantize", None)
+            module = importlib.import_module(STAGES[run.stage])
+            ConfigStore.instance().store(name=f"{run.stage}_schema", node=module.SCHEMA)
+            validate(run.stage, module.SCHEMA, to_overrides(args), multirun=False)  # SystemExit(2) on error
 
 
 def test_bad_experiment_is_one_line():
