@@ -177,3 +177,27 @@ def test_refusals_write_nothing(tmp_path: Path) -> None:
     with pytest.raises(DataError, match="would replace the raw episodes"):
         convert(failed, tmp_path, REPO_ID, include_failed=True, overwrite=True, progress=False)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["failed", "mixed"]
+
+
+def test_videos_split_across_files_load_frame_for_frame(tmp_path: Path) -> None:
+    """With a small ``video_file_mb`` lerobot starts new mp4 files; every frame still maps to its episode."""
+    from vla.data.dataset import ChunkDataset
+
+    raw = tmp_path / "raw"
+    rng = np.random.default_rng(0)
+    for i in range(6):
+        ep = make_episode(index=i, frames=80, size=128)
+        for cam in ep.images:  # fine noise compresses badly: each episode's video is a few hundred kB
+            noise = rng.integers(-16, 17, ep.images[cam].shape)
+            ep.images[cam] = np.clip(ep.images[cam].astype(np.int64) + noise, 0, 255).astype(np.uint8)
+        write_episode(episode_path(raw, i), ep)
+    out = tmp_path / "ds"
+    convert(raw, out, REPO_ID, progress=False, video_file_mb=1)
+    files = sorted((out / "videos" / OBS_HEAD).rglob("*.mp4"))
+    assert len(files) >= 2, files
+    ds = ChunkDataset(out, chunk_size=2, cameras=["head", "wrist"], cache_dir=tmp_path / "cache", progress=False)
+    heads = [read_episode(episode_path(raw, i)).images["head"].astype(np.float32) for i in range(6)]
+    for i in range(6):
+        got = ds.frames["head"][ds.frames_of([i])].transpose(0, 2, 3, 1).astype(np.float32)
+        errors = [np.abs(got - h).mean() for h in heads]  # against every episode's frames
+        assert int(np.argmin(errors)) == i and errors[i] < 12.0, (i, errors)
