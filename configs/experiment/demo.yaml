@@ -1,5 +1,5 @@
 # @package _global_
-# make demo: the whole pipeline at CPU scale (collect -> convert -> train -> eval), about 15 minutes on a
+# make demo: the whole pipeline at CPU scale (collect -> convert -> train -> eval), about 6 minutes on a
 # 2-core laptop CPU, ending with the success table. A rerun reuses the stages already done.
 #   vla pipeline experiment=demo            (= make demo)
 # One task (pick up the red cup), 40 expert demos at 64x64, the tiny policy, 20 eval episodes on seeds
