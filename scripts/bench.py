@@ -1,6 +1,6 @@
 """``make bench``: every performance number of the project in one run, with the comparisons side by side.
 
-    .venv/bin/python scripts/bench.py            # short mode (the default of make bench): under 15 min on 2 cores
+    .venv/bin/python scripts/bench.py            # short mode (make bench): under 15 min on 2 cores
     .venv/bin/python scripts/bench.py --full     # longer timed loops, more episodes
     .venv/bin/python scripts/bench.py --only sim latency
 
@@ -202,8 +202,10 @@ def markdown(res: dict) -> str:
     L = [
         "# vla benchmarks",
         "",
-        f"`{res['command']}` ({res['mode']} mode, {res['seconds'] / 60:.1f} min) on {m['cpu']}, {m['cores']} cores, "
-        f"{m['memory_mib']} MiB, {m['platform']}; Python {m['python']}, torch {m['torch']}, mujoco {m['mujoco']}; "
+        f"`{res['command']}` ({res['mode']} mode, {res['seconds'] / 60:.1f} min) on {m['cpu']}, "
+        f"{m['cores']} cores, "
+        f"{m['memory_mib']} MiB, {m['platform']}; Python {m['python']}, torch {m['torch']}, "
+        f"mujoco {m['mujoco']}; "
         f"load average at start {m['loadavg']}.",
         "",
         "Every ratio compares two things measured in this same run.",

@@ -169,7 +169,8 @@ def _percentiles(ms: list[float]) -> dict[str, float]:
 def bench_lerobot_latency(args) -> dict:
     """Batch-1 latency of a matched ACT (resnet18 backbone, the CPU config's width and layers): ours fp32 and
     int8 (``predict_chunk``: numpy in, radians out) against lerobot's ACTPolicy (``predict_action_chunk`` on
-    a ready tensor batch, and ``select_action`` as a 30 Hz loop calls it: one chunk per ``n_action_steps``)."""
+    a ready tensor batch, and ``select_action`` as a 30 Hz loop calls it: one chunk per
+    ``n_action_steps``)."""
     size = args.sizes[0]
     threads = args.threads[0]
     torch.set_num_threads(threads)

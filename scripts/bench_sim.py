@@ -36,7 +36,9 @@ def _pin(core: int | None) -> None:
 
 
 def _cores() -> list[int]:
-    return sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else list(range(os.cpu_count()))
+    return (
+        sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else list(range(os.cpu_count()))
+    )
 
 
 def _actions(env, n: int) -> np.ndarray:
@@ -300,7 +302,9 @@ def main(argv: list[str] | None = None) -> int:
         progress.advance(job)
         res["env_2proc"] = bench_two_processes(args.steps, args.size, cores)
         progress.advance(job)
-        res["env_1proc_full_meshes"] = bench_env(max(10, args.steps // 10), args.size, cores[0], "fast_full_meshes")
+        res["env_1proc_full_meshes"] = bench_env(
+            max(10, args.steps // 10), args.size, cores[0], "fast_full_meshes"
+        )
         progress.advance(job)
     res["ratio_2proc_wall"] = (
         res["env_2proc"]["total_steps_per_s_wall"] / res["env_1proc"]["env_steps_per_s_wall"]

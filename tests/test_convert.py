@@ -195,7 +195,9 @@ def test_videos_split_across_files_load_frame_for_frame(tmp_path: Path) -> None:
     convert(raw, out, REPO_ID, progress=False, video_file_mb=1)
     files = sorted((out / "videos" / OBS_HEAD).rglob("*.mp4"))
     assert len(files) >= 2, files
-    ds = ChunkDataset(out, chunk_size=2, cameras=["head", "wrist"], cache_dir=tmp_path / "cache", progress=False)
+    ds = ChunkDataset(
+        out, chunk_size=2, cameras=["head", "wrist"], cache_dir=tmp_path / "cache", progress=False
+    )
     heads = [read_episode(episode_path(raw, i)).images["head"].astype(np.float32) for i in range(6)]
     for i in range(6):
         got = ds.frames["head"][ds.frames_of([i])].transpose(0, 2, 3, 1).astype(np.float32)

@@ -224,10 +224,16 @@ def test_paraphrase_augmentation_uses_training_phrasings_only():
 
     phr = task_phrasings()
     assert len(phr) == 5 and all(len(v) >= 3 for v in phr.values())
-    heldout = {s for v in yaml.safe_load((CONFIG_DIR / "paraphrases" / "heldout.yaml").read_text()).values() for s in v}
+    heldout = {
+        s
+        for v in yaml.safe_load((CONFIG_DIR / "paraphrases" / "heldout.yaml").read_text()).values()
+        for s in v
+    }
     assert not heldout & {s for v in phr.values() for s in v}
     cup = "pick up the red cup"
-    aug = Augmenter(AugmentConfig(shift=0, brightness=0, contrast=0, saturation=0, paraphrase_prob=0.5), ["im"], phr)
+    aug = Augmenter(
+        AugmentConfig(shift=0, brightness=0, contrast=0, saturation=0, paraphrase_prob=0.5), ["im"], phr
+    )
     texts = [cup] * 400 + ["an unknown sentence"] * 10
     out = aug({"task": texts}, torch.Generator().manual_seed(0))["task"]
     assert out[400:] == ["an unknown sentence"] * 10  # unknown instructions keep their text

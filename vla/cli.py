@@ -22,7 +22,16 @@ STAGES: dict[str, str] = {
     "pipeline": "vla.stages.pipeline",
 }
 
-_HYDRA_FLAGS_NO_COMPOSE = ("--help", "-h", "--hydra-help", "--info", "-i", "--version", "--shell-completion", "-sc")
+_HYDRA_FLAGS_NO_COMPOSE = (
+    "--help",
+    "-h",
+    "--hydra-help",
+    "--info",
+    "-i",
+    "--version",
+    "--shell-completion",
+    "-sc",
+)
 
 
 def available_stages() -> dict[str, str]:
@@ -34,7 +43,10 @@ def _usage() -> str:
     for name, mod in available_stages().items():
         help_line = _stage_help(mod)
         lines.append(f"  {name:<9} {help_line}")
-    lines += ["", "Each stage is a Hydra app over configs/<stage>.yaml; `vla <stage> --help` shows its config."]
+    lines += [
+        "",
+        "Each stage is a Hydra app over configs/<stage>.yaml; `vla <stage> --help` shows its config.",
+    ]
     return "\n".join(lines)
 
 
@@ -87,7 +99,10 @@ def hydra_error_line(ex: BaseException, stage: str) -> str:
         return f"unknown {group} {name!r}: choose one of {', '.join(options)} (configs/{group}/)"
     unknown = re.search(r"Could not override '([^']+)'", text)
     if unknown:
-        return f"unknown key {unknown.group(1)!r}: `vla {stage} --cfg job` lists the keys (use +key=value to add one)"
+        return (
+            f"unknown key {unknown.group(1)!r}: `vla {stage} --cfg job` lists the keys "
+            "(use +key=value to add one)"
+        )
     msg = one_line(ex)
     cause = ex.__cause__
     if cause is not None:
@@ -96,7 +111,8 @@ def hydra_error_line(ex: BaseException, stage: str) -> str:
 
 
 def validate(stage: str, schema: type, overrides: list[str], multirun: bool) -> None:
-    """Compose the config once with Hydra's compose API and build its dataclass: any error -> one line, exit 2."""
+    """Compose the config once with Hydra's compose API and build its dataclass (any error: one line,
+    exit 2)."""
     from hydra import compose, initialize_config_dir
 
     from vla.config import CONFIG_DIR, to_object
@@ -133,7 +149,9 @@ def run_stage(stage: str, argv: list[str]) -> None:
     # `--cfg job` takes a value that is not an override.
     positional = [p for p in positional if p not in ("job", "hydra", "all")]
     if positional:
-        _fail(f"unexpected argument {positional[0]!r}: overrides look like key=value (see `vla {stage} --help`)")
+        _fail(
+            f"unexpected argument {positional[0]!r}: overrides look like key=value (see `vla {stage} --help`)"
+        )
     multirun = "-m" in flags or "--multirun" in flags
     if not any(f in _HYDRA_FLAGS_NO_COMPOSE for f in flags):
         validate(stage, schema, overrides, multirun)

@@ -53,7 +53,7 @@ def format_value(v: Any) -> str:
 
 
 def to_overrides(args: dict[str, Any], prefix: str = "") -> list[str]:
-    """``{"task": "all", "sim": {"image_size": 64}}`` -> ``["task=all", "sim.image_size=64"]`` (order kept)."""
+    """``{"task": "all", "sim": {"image_size": 64}}`` -> ``["task=all", "sim.image_size=64"]``, in order."""
     out: list[str] = []
     for k, v in args.items():
         key = f"{prefix}{k}"
@@ -102,7 +102,8 @@ def parse_stages(stages: Any, seed_offset: int = 0) -> list[StageRun]:
             )
         if "seed" not in args:
             raise ConfigError(
-                f"experiment stage {i + 1} ({stage}) has no seed: state each stage's seed so runs are reproducible"
+                f"experiment stage {i + 1} ({stage}) has no seed: "
+                "state each stage's seed so runs are reproducible"
             )
         args["seed"] = int(args["seed"]) + int(seed_offset)
         runs.append(StageRun(i, stage, args))

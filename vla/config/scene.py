@@ -10,7 +10,8 @@ from vla.sim.config import ConditionConfig, RobotConfig, SimConfig, TaskConfig
 
 @dataclass
 class SceneStageConfig:
-    """Base of the collect, eval, grpo and render configs (Hydra groups ``task/``, ``robot/``, ``condition/``)."""
+    """Base of the collect, eval, grpo and render configs (Hydra groups ``task/``, ``robot/``,
+    ``condition/``)."""
 
     task: TaskConfig = field(default_factory=TaskConfig)
     robot: RobotConfig = field(default_factory=RobotConfig)

@@ -42,10 +42,13 @@ def save_config(cfg: Any, path: Path) -> Path:
 
 
 def instantiate_vla(node: Any, **kwargs: Any) -> Any:
-    """``hydra.utils.instantiate`` restricted to classes inside ``vla`` (no arbitrary imports from configs)."""
+    """``hydra.utils.instantiate`` restricted to classes inside ``vla`` (no arbitrary imports from
+    configs)."""
     from hydra.utils import instantiate
 
     target = node.get("_target_") if isinstance(node, dict | DictConfig) else None
     if not isinstance(target, str) or not (target.startswith("vla.") or target == "vla"):
-        raise ConfigError(f"_target_ {target!r} is not a class inside vla: only vla.* targets may be instantiated")
+        raise ConfigError(
+            f"_target_ {target!r} is not a class inside vla: only vla.* targets may be instantiated"
+        )
     return instantiate(node, **kwargs)

@@ -1,1 +1,1 @@
-"""Thin Hydra stage entry points: each wires shared pieces from vla.sim, vla.data, vla.policies, vla.rollout."""
+"""Thin Hydra stage entry points: each wires shared pieces of vla.sim, vla.data, vla.policies, vla.rollout."""

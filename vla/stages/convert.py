@@ -17,10 +17,11 @@ HELP = "convert HDF5 episodes (one or more collect dirs) to a LeRobot v3 dataset
 
 @dataclass
 class ConvertConfig:
-    """raw: collect output dir(s); out: the dataset root to create; repo_id: stored LeRobot id (nothing uploads).
+    """raw: collect output dir(s); out: the dataset root to create; repo_id: stored LeRobot id (no upload).
 
     images: ``video`` (mp4, ``vcodec`` at ``crf``) or ``png``; video_file_mb: start a new mp4 per camera past
-    this size (bounds lerobot's remux of the growing file per episode); include_failed: keep success=false episodes;
+    this size (bounds lerobot's remux of the growing file per episode); include_failed: keep success=false
+    episodes;
     overwrite: replace an existing ``out``; seed: unused by the conversion itself (deterministic), kept so
     every stage takes one.
     """
