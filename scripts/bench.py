@@ -24,7 +24,9 @@ import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+from _benchenv import ROOT, setup
+
+setup()
 PY = sys.executable
 
 
@@ -153,6 +155,7 @@ def headline(name: str, raw: Path, scratch: Path) -> dict:
             "env_steps_per_s_2proc": d["env_2proc"]["total_steps_per_s_wall"],
             "ratio_2proc_over_1proc": d["ratio_2proc_wall"],
             "breakdown_ms": d["env_1proc"]["breakdown_wall_ms"],
+            "image_size": d["size"],
         }
     if name == "collect":
         runs = {r["workers"]: r for r in d["runs"]}
@@ -160,6 +163,7 @@ def headline(name: str, raw: Path, scratch: Path) -> dict:
         if 1 in runs and 2 in runs:
             out["ratio_2w_over_1w"] = runs[2]["episodes_per_min"] / runs[1]["episodes_per_min"]
         out["per_episode_s_1w"] = runs.get(1, {}).get("per_episode_s")
+        out["image_size"] = d["config"]["image_size"]
         return out
     if name == "convert":
         v = d["convert"]["video"]
@@ -183,6 +187,7 @@ def headline(name: str, raw: Path, scratch: Path) -> dict:
             "act_resnet18_lerobot_predict_action_chunk": lr["lerobot_predict_action_chunk"],
             "act_resnet18_lerobot_select_action": lr["lerobot_select_action"],
             "ratio_lerobot_over_ours_fp32": lr["ratio_lerobot_over_ours_fp32_p50"],
+            "image_size": lr["image_size"],
         }
         for p, r in rows.items():
             out[f"{p}_cpu_config"] = {
@@ -202,7 +207,7 @@ def markdown(res: dict) -> str:
     L = [
         "# vla benchmarks",
         "",
-        f"`{res['command']}` ({res['mode']} mode, {res['seconds'] / 60:.1f} min) on {m['cpu']}, "
+        f"`{res['command']}` ({res['mode']} mode, {res['seconds']['total'] / 60:.1f} min) on {m['cpu']}, "
         f"{m['cores']} cores, "
         f"{m['memory_mib']} MiB, {m['platform']}; Python {m['python']}, torch {m['torch']}, "
         f"mujoco {m['mujoco']}; "
@@ -221,18 +226,19 @@ def markdown(res: dict) -> str:
     h = res["results"]
     if "sim" in h:
         s = h["sim"]
+        px = f"{s['image_size']} px"
         row("physics, env steps/s (16 substeps)", s["physics_env_steps_per_s"], "{:.0f}")
-        row("render fps, head 128 px (decimated)", s["render_fps_head"], "{:.0f}")
-        row("render fps, wrist 128 px (decimated)", s["render_fps_wrist"], "{:.0f}")
-        row("render fps, head 128 px (full meshes)", s["render_fps_head_full_meshes"], "{:.1f}")
-        row("render fps, wrist 128 px (full meshes)", s["render_fps_wrist_full_meshes"], "{:.1f}")
+        row(f"render fps, head {px} (decimated)", s["render_fps_head"], "{:.0f}")
+        row(f"render fps, wrist {px} (decimated)", s["render_fps_wrist"], "{:.0f}")
+        row(f"render fps, head {px} (full meshes)", s["render_fps_head_full_meshes"], "{:.1f}")
+        row(f"render fps, wrist {px} (full meshes)", s["render_fps_wrist_full_meshes"], "{:.1f}")
         row("env steps/s, both cameras, 1 process", s["env_steps_per_s_1proc"], "{:.0f}")
         row("env steps/s, both cameras, 2 processes", s["env_steps_per_s_2proc"], "{:.0f}")
         row("ratio 2 processes / 1", s["ratio_2proc_over_1proc"], "{:.2f}x")
     if "collect" in h:
         c = h["collect"]
-        row("collect episodes/min, 1 worker (128 px)", c.get("episodes_per_min_1w"))
-        row("collect episodes/min, 2 workers (128 px)", c.get("episodes_per_min_2w"))
+        row(f"collect episodes/min, 1 worker ({c['image_size']} px)", c.get("episodes_per_min_1w"))
+        row(f"collect episodes/min, 2 workers ({c['image_size']} px)", c.get("episodes_per_min_2w"))
         row("collect ratio 2 workers / 1", c.get("ratio_2w_over_1w"), "{:.2f}x")
     if "convert" in h:
         row("convert frames/s (video, verification included)", h["convert"]["frames_per_s"])
@@ -253,7 +259,8 @@ def markdown(res: dict) -> str:
             v = lt.get(key)
             if v:
                 L.append(
-                    f"| latency ACT-resnet18 64 px, {label}, p50 / p95 ms | {v['p50']:.2f} / {v['p95']:.2f} |"
+                    f"| latency ACT-resnet18 {lt['image_size']} px, {label}, p50 / p95 ms "
+                    f"| {v['p50']:.2f} / {v['p95']:.2f} |"
                 )
         row("latency ratio lerobot / ours fp32 (p50)", lt["ratio_lerobot_over_ours_fp32"], "{:.2f}x")
         for k, v in lt.items():
@@ -296,9 +303,7 @@ def main(argv: list[str] | None = None) -> int:
         "results": {},
         "seconds": {},
     }
-    env = dict(os.environ)
-    env.setdefault("MUJOCO_GL", "egl")
-    env.setdefault("LP_NUM_THREADS", "0")
+    env = dict(os.environ)  # with _benchenv's defaults
     env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
     t_all = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="vla_bench_") as tmp:
@@ -315,11 +320,9 @@ def main(argv: list[str] | None = None) -> int:
                 res.setdefault("errors", {})[name] = f"exit code {rc}: {' '.join(cmd[1:])}"
                 continue
             res["results"][name] = headline(name, raw, scratch)
-    res["seconds"] = {**res["seconds"], "total": round(time.perf_counter() - t_all, 1)}
-    total = res["seconds"]["total"]
-    res_md = dict(res, seconds=total)
+    res["seconds"]["total"] = round(time.perf_counter() - t_all, 1)
     atomic_write_json(args.out / "results.json", res)
-    atomic_write_text(args.out / "results.md", markdown(res_md))
+    atomic_write_text(args.out / "results.md", markdown(res))
     console.print((args.out / "results.md").read_text())
     return 1 if res.get("errors") else 0
 

@@ -19,17 +19,13 @@ import json
 import os
 import platform
 import shutil
-import sys
 import tempfile
 import time
 from pathlib import Path
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-os.environ.setdefault("LP_NUM_THREADS", "0")
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-if "MENAGERIE_ROOT" not in os.environ and (ROOT.parent / "shared" / "menagerie").is_dir():
-    os.environ["MENAGERIE_ROOT"] = str(ROOT.parent / "shared" / "menagerie")
+from _benchenv import ROOT, setup  # noqa: E402
+
+setup()
 
 
 def compose(overrides: list[str]):

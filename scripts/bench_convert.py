@@ -23,15 +23,9 @@ import time
 from pathlib import Path
 
 import numpy as np
+from _benchenv import setup  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-os.environ.setdefault("MUJOCO_GL", "egl")
-os.environ.setdefault("LP_NUM_THREADS", "0")
-os.environ.setdefault("HF_HUB_OFFLINE", "1")
-_MENAGERIE = ROOT.parent / "shared" / "menagerie"
-if "MENAGERIE_ROOT" not in os.environ and _MENAGERIE.is_dir():
-    os.environ["MENAGERIE_ROOT"] = str(_MENAGERIE)
+setup()
 
 from rich.console import Console  # noqa: E402
 from rich.table import Table  # noqa: E402

@@ -23,8 +23,9 @@ import time
 from collections import defaultdict
 from pathlib import Path
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-os.environ.setdefault("LP_NUM_THREADS", "0")
+from _benchenv import setup  # noqa: E402
+
+setup()
 
 ALL_TASKS = ["pick_red_cup", "pick_blue_box", "pick_green_bottle", "move_cup_left", "move_box_right"]
 

@@ -23,21 +23,15 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import signal
 import subprocess
 import sys
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-os.environ.setdefault("MUJOCO_GL", "egl")
-os.environ.setdefault("LP_NUM_THREADS", "0")
-os.environ.setdefault("HF_HUB_OFFLINE", "1")
-_MENAGERIE = ROOT.parent / "shared" / "menagerie"
-if "MENAGERIE_ROOT" not in os.environ and _MENAGERIE.is_dir():
-    os.environ["MENAGERIE_ROOT"] = str(_MENAGERIE)
+from _benchenv import ROOT, setup  # noqa: E402
+
+setup()
 
 from rich.console import Console  # noqa: E402
 from rich.table import Table  # noqa: E402

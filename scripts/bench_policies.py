@@ -17,16 +17,15 @@ import argparse
 import json
 import os
 import statistics
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 import torch
 import yaml
+from _benchenv import ROOT, setup  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+setup()
 
 from vla.keys import ACTION, OBS_HEAD, OBS_STATE, OBS_WRIST, TASK  # noqa: E402
 from vla.policies import LearnedPolicy, Normalization, PolicyFeatures, make_policy, quantize_dynamic_int8  # noqa: E402
@@ -54,6 +53,12 @@ def observation(size: int, rng: np.random.Generator) -> dict:
     }
 
 
+def _percentiles(ms: list[float]) -> dict[str, float]:
+    """p50 and p95 (nearest rank) of a list of milliseconds."""
+    ms = sorted(ms)
+    return {"p50": statistics.median(ms), "p95": ms[min(len(ms) - 1, int(0.95 * len(ms)))]}
+
+
 def latency_ms(policy: LearnedPolicy, size: int, iters: int, warmup: int) -> dict[str, float]:
     """Wall-clock p50/p95 and process-CPU-time p50 (ms) of one predict_chunk call.
 
@@ -70,12 +75,7 @@ def latency_ms(policy: LearnedPolicy, size: int, iters: int, warmup: int) -> dic
         policy.predict_chunk(obs[i % 8])
         wall.append((time.perf_counter() - t) * 1e3)
         cpu.append((time.process_time() - c) * 1e3)
-    wall.sort()
-    return {
-        "p50": statistics.median(wall),
-        "p95": wall[min(len(wall) - 1, int(0.95 * len(wall)))],
-        "cpu_p50": statistics.median(cpu),
-    }
+    return {**_percentiles(wall), "cpu_p50": statistics.median(cpu)}
 
 
 def bench_latency(args) -> list[dict]:
@@ -159,11 +159,6 @@ def lerobot_act(cfg: dict, size: int, k: int):
         },
     )
     return ACTPolicy(lcfg)
-
-
-def _percentiles(ms: list[float]) -> dict[str, float]:
-    ms = sorted(ms)
-    return {"p50": statistics.median(ms), "p95": ms[min(len(ms) - 1, int(0.95 * len(ms)))]}
 
 
 def bench_lerobot_latency(args) -> dict:

@@ -19,12 +19,11 @@ import tempfile
 import time
 from pathlib import Path
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-os.environ.setdefault("LP_NUM_THREADS", "0")
+from _benchenv import setup  # noqa: E402
+
+setup()
 
 import numpy as np  # noqa: E402
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from vla.sim.config import SimConfig  # noqa: E402
 

@@ -41,15 +41,10 @@ import sys
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "scripts"))
-os.environ.setdefault("MUJOCO_GL", "egl")
-os.environ.setdefault("LP_NUM_THREADS", "0")
-os.environ.setdefault("HF_HUB_OFFLINE", "1")
-_MENAGERIE = ROOT.parent / "shared" / "menagerie"
-if "MENAGERIE_ROOT" not in os.environ and _MENAGERIE.is_dir():
-    os.environ["MENAGERIE_ROOT"] = str(_MENAGERIE)
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # scripts/: _benchenv, bench_convert
+from _benchenv import ROOT, setup  # noqa: E402
+
+setup()
 
 from rich.console import Console  # noqa: E402
 from rich.table import Table  # noqa: E402
