@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from cli_helpers import ok, one_error_line, vla
+from policy_helpers import save_tiny_checkpoint
 
 from vla.errors import DataError
 from vla.eval.harness import merge_runs, video_indices, write_run_files
@@ -327,33 +328,7 @@ def test_check_fits_names_both_sides():
 
 def make_tiny_checkpoint(root: Path, image_size: int) -> Path:
     """A real (untrained) tiny policy saved with the policy engineer's ``save_checkpoint``."""
-    from vla.policies.base import PolicyFeatures
-    from vla.policies.checkpoint import save_checkpoint
-    from vla.policies.factory import make_policy
-    from vla.policies.normalize import Normalization
-
-    st = {
-        "mean": [0.0] * 31,
-        "std": [1.0] * 31,
-        "min": [-1.0] * 31,
-        "max": [1.0] * 31,
-        "q01": [-1.0] * 31,
-        "q99": [1.0] * 31,
-    }
-    norm = Normalization.from_stats({"observation.state": st, "action": st})
-    cfg = {
-        "name": "tiny",
-        "chunk_size": 5,
-        "channels": [8, 8],
-        "keypoints": 4,
-        "hidden_dim": 32,
-        "state_hidden": 16,
-        "lang_dim": 16,
-        "hash_buckets": 64,
-    }
-    model = make_policy(cfg, norm, PolicyFeatures(("head", "wrist"), (image_size, image_size)))
-    save_checkpoint(root, model, step=0)
-    return root
+    return save_tiny_checkpoint(root, image_size)
 
 
 ACTION_MEAN, ACTION_STD = 0.3, 2.0

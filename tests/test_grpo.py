@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 import torch
 from cli_helpers import ok, one_error_line, vla
+from policy_helpers import save_tiny_checkpoint
 
 from vla.train.grpo import (
     GROUP_SEED_BASE,
@@ -121,10 +122,6 @@ def test_chunk_batch_takes_executed_chunks_with_their_rollout_advantage():
 
 def make_token_checkpoint(root: Path, image_size: int = 32, head: str = "tokens") -> Path:
     """A real untrained tiny policy (token head by default) with normalization from the G1's joint limits."""
-    from vla.policies.base import PolicyFeatures
-    from vla.policies.checkpoint import save_checkpoint
-    from vla.policies.factory import make_policy
-    from vla.policies.normalize import Normalization
     from vla.sim.config import SimConfig
     from vla.sim.env import G1TableEnv
 
@@ -143,23 +140,7 @@ def make_token_checkpoint(root: Path, image_size: int = 32, head: str = "tokens"
         "q01": lo.tolist(),
         "q99": hi.tolist(),
     }
-    norm = Normalization.from_stats({"observation.state": st, "action": st})
-    cfg = {
-        "name": "tiny",
-        "head": head,
-        "chunk_size": 5,
-        "channels": [8, 8],
-        "keypoints": 4,
-        "hidden_dim": 32,
-        "state_hidden": 16,
-        "lang_dim": 16,
-        "hash_buckets": 64,
-        "token_dim": 4,
-    }
-    torch.manual_seed(0)
-    model = make_policy(cfg, norm, PolicyFeatures(("head", "wrist"), (image_size, image_size)))
-    save_checkpoint(root, model, step=0)
-    return root
+    return save_tiny_checkpoint(root, image_size, st, seed=0, head=head, token_dim=4)
 
 
 # A lenient single task so an untrained policy sometimes succeeds: the random full-range arm motions
