@@ -22,7 +22,7 @@ import json
 import re
 import subprocess
 import sys
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -141,18 +141,14 @@ def plan(run: StageRun) -> tuple[str, list[str]]:
     return "run", []  # collect: resumable by itself
 
 
-@dataclass
-class StageOutcome:
-    label: str
-    stage: str
-    action: str
-    seconds: float
-    command: list[str] = field(default_factory=list)
+def stage_argv(run: StageRun, extra: list[str]) -> list[str]:
+    """The ``vla`` arguments of one stage run: ``[stage, key=value, ..., *extra]``."""
+    return [run.stage, *to_overrides(run.args), *extra]
 
 
-def run_stage_process(run: StageRun, extra: list[str]) -> tuple[list[str], int]:
-    cmd = [sys.executable, "-m", "vla.cli", run.stage, *to_overrides(run.args), *extra]
-    return cmd, subprocess.call(cmd)
+def run_stage_process(argv: list[str]) -> int:
+    """``vla <argv>`` as its own process (this interpreter); its exit code."""
+    return subprocess.call([sys.executable, "-m", "vla.cli", *argv])
 
 
 def eval_rows(runs: list[StageRun]) -> list[dict[str, Any]]:
@@ -165,7 +161,8 @@ def eval_rows(runs: list[StageRun]) -> list[dict[str, Any]]:
         if not path.is_file():
             continue
         m = json.loads(path.read_text())
-        for task, t in m.get("tasks", {}).items():
+        results = [*m.get("tasks", {}).items(), ("overall", m.get("overall", {}))]
+        for task, t in results:
             rows.append(
                 {
                     "eval": str(r.args["out"]),
@@ -173,13 +170,4 @@ def eval_rows(runs: list[StageRun]) -> list[dict[str, Any]]:
                     **{k: t.get(k) for k in ("episodes", "successes", "success_rate", "ci95")},
                 }
             )
-        o = m.get("overall", {})
-        rows.append(
-            {
-                "eval": str(r.args["out"]),
-                "task": "overall",
-                **{k: o.get(k) for k in ("episodes", "successes", "success_rate")},
-                "ci95": o.get("ci95"),
-            }
-        )
     return rows

@@ -36,6 +36,8 @@ DEFAULT_VCODEC = "h264"
 DEFAULT_CRF = 18
 """x264 quality; lower = closer to the raw pixels (lerobot's default is 30). At 128x128, crf 18 decoded with a
 mean error of about 2.6/255 against the rendered frames, crf 23 about 3.7, crf 30 about 6."""
+DEFAULT_VIDEO_FILE_MB = 16
+"""New mp4 file per camera past this size: bounds lerobot's per-episode remux of the growing file."""
 VIDEO_MAX_MEAN_ABS_ERROR = 12.0
 """Largest mean |decoded - raw| (0-255 scale) accepted per checked video frame; png must be exact."""
 SOURCES_NAME = "meta/vla_sources.json"
@@ -300,10 +302,6 @@ def verify(
                         f"{root}: episode {k} {cam} frame {t} decodes with mean error {err:.2f} > {limit} "
                         f"({src})"
                     )
-
-
-DEFAULT_VIDEO_FILE_MB = 16
-"""New mp4 file per camera past this size: bounds lerobot's per-episode remux of the growing file."""
 
 
 def convert(

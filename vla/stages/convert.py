@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from vla.data.lerobot import DEFAULT_CRF, DEFAULT_VCODEC, DEFAULT_VIDEO_FILE_MB
 from vla.errors import ConfigError
 
 HELP = "convert HDF5 episodes (one or more collect dirs) to a LeRobot v3 dataset with lerobot itself"
@@ -30,9 +31,9 @@ class ConvertConfig:
     out: str = "data/lerobot/dataset"
     repo_id: str = "local/vla_g1"
     images: str = "video"
-    vcodec: str = "h264"
-    crf: int = 18
-    video_file_mb: int = 16
+    vcodec: str = DEFAULT_VCODEC
+    crf: int = DEFAULT_CRF
+    video_file_mb: int = DEFAULT_VIDEO_FILE_MB
     include_failed: bool = False
     overwrite: bool = False
     progress: bool = True

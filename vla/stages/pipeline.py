@@ -76,7 +76,7 @@ def run(cfg: PipelineConfig) -> dict[str, Any]:
     from rich.console import Console
 
     from vla.data.atomic import atomic_write_json
-    from vla.experiment import eval_rows, parse_stages, plan, run_stage_process, to_overrides
+    from vla.experiment import eval_rows, parse_stages, plan, run_stage_process, stage_argv
 
     console = Console()
     runs = parse_stages(cfg.stages, cfg.seed)
@@ -86,31 +86,22 @@ def run(cfg: PipelineConfig) -> dict[str, Any]:
     t_all = time.perf_counter()
     for r in selected:
         action, extra = plan(r)
-        cmd = ["vla", r.stage, *to_overrides(r.args), *extra]
+        argv = stage_argv(r, extra)
+        shown = shlex.join(["vla", *argv])
         console.rule(f"[bold]{r.label}[/] {action}")
-        console.print(shlex.join(cmd), markup=False, highlight=False, soft_wrap=True)
+        console.print(shown, markup=False, highlight=False, soft_wrap=True)
+        outcome = {
+            "stage": r.label,
+            "action": "dry_run" if cfg.dry_run else action,
+            "seconds": 0.0,
+            "command": shown,
+        }
+        outcomes.append(outcome)
         if cfg.dry_run or action == "reuse":
-            outcomes.append(
-                {
-                    "stage": r.label,
-                    "action": "dry_run" if cfg.dry_run else action,
-                    "seconds": 0.0,
-                    "command": shlex.join(cmd),
-                }
-            )
             continue
         t0 = time.perf_counter()
-        _, rc = run_stage_process(r, extra)
-        seconds = time.perf_counter() - t0
-        outcomes.append(
-            {
-                "stage": r.label,
-                "action": action,
-                "seconds": round(seconds, 1),
-                "command": shlex.join(cmd),
-                "exit_code": rc,
-            }
-        )
+        rc = run_stage_process(argv)
+        outcome.update(seconds=round(time.perf_counter() - t0, 1), exit_code=rc)
         if rc != 0:
             console.print(
                 f"[red]error: stage {r.label} exited with code {rc}; fix it and rerun "
