@@ -244,3 +244,21 @@ def test_multirun_shards_union_is_exactly_the_unsharded_run(resumed: Path, tmp_p
         np.testing.assert_array_equal(a.action, b.action)
         assert a.config_hash == b.config_hash  # shards share the unsharded run's identity
     assert read_summary(out) == read_summary(resumed)
+
+
+def test_dart_noise_records_executed_actions_apart_from_the_labels(tmp_path: Path, all_run: Path):
+    out = tmp_path / "dart"
+    args = [*SMALL, "episodes=2", f"out={out}", "noise.std=0.05", "noise.episodes_fraction=0.5"]
+    vla_collect(*args)
+    meta = json.loads((out / "collect.json").read_text())
+    assert meta["episode_config"]["noise"]["std"] == 0.05
+    assert "noise" not in json.loads((all_run / "collect.json").read_text())["episode_config"]
+    perturbed, clean = read_episode(out / "episode_000000.hdf5"), read_episode(out / "episode_000001.hdf5")
+    assert clean.executed_action is None  # episode 1 is outside the perturbed half
+    # identical to the noise-free run's episode 1 (same seed, same task)
+    np.testing.assert_array_equal(clean.action, _frames(all_run / "episode_000001.hdf5")[0])
+    ex = perturbed.executed_action
+    assert ex is not None and ex.shape == perturbed.action.shape
+    diff = np.abs(ex - perturbed.action)
+    assert diff[:, 17:24].max() > 0.02 and diff[:, 24:].max() == 0  # the right arm, never the fingers
+    assert not np.array_equal(perturbed.state, _frames(all_run / "episode_000000.hdf5")[1])

@@ -32,6 +32,7 @@ SUMMARY_NAME = "summary.json"
 
 # Dataset paths inside an episode file.
 ACTION_DS = "action"
+EXECUTED_DS = "executed_action"
 STATE_DS = "obs/state"
 IMAGES_GROUP = "obs/images"
 
@@ -79,6 +80,8 @@ class Episode:
       action: (T, 31) float32, joint position targets in radians, order ``joint_names``.
       state: (T, 31) float32, measured joint positions in radians at frame t (before action t).
       images: camera name -> (T, H, W, 3) uint8 RGB; empty when read with ``images=False``.
+      executed_action: None, or (T, 31) float32 radians, the action the simulator actually executed
+        when collect injected DART noise (``action`` is then the expert's clean label from that state).
     ``cameras`` and ``image_shapes`` describe the file's cameras even when pixels were not loaded.
     """
 
@@ -98,6 +101,7 @@ class Episode:
     config_hash: str = ""
     cameras: tuple[str, ...] = ()
     image_shapes: dict[str, tuple[int, int, int]] = field(default_factory=dict)
+    executed_action: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         self.success = bool(self.success)
@@ -124,7 +128,10 @@ class Episode:
                 raise DataError(f"attribute {name!r} must be a non-empty string")
         if not (math.isfinite(self.fps) and self.fps > 0):
             raise DataError(f"attribute 'fps' must be a positive number, got {self.fps}")
-        for name, arr, dim in ((ACTION_DS, self.action, ACTION_DIM), (STATE_DS, self.state, STATE_DIM)):
+        arrays = [(ACTION_DS, self.action, ACTION_DIM), (STATE_DS, self.state, STATE_DIM)]
+        if self.executed_action is not None:
+            arrays.append((EXECUTED_DS, self.executed_action, ACTION_DIM))
+        for name, arr, dim in arrays:
             if not isinstance(arr, np.ndarray) or arr.dtype != np.float32:
                 raise DataError(f"{name} must be a float32 array, got {getattr(arr, 'dtype', type(arr))}")
             if arr.ndim != 2 or arr.shape[1] != dim or arr.shape[0] == 0:
@@ -135,6 +142,8 @@ class Episode:
         t = self.num_frames
         if self.state.shape[0] != t:
             raise DataError(f"{STATE_DS} has {self.state.shape[0]} frames but {ACTION_DS} has {t}")
+        if self.executed_action is not None and self.executed_action.shape[0] != t:
+            raise DataError(f"{EXECUTED_DS} has {self.executed_action.shape[0]} frames but {ACTION_DS} has {t}")
         if len(self.joint_names) != ACTION_DIM or len(set(self.joint_names)) != ACTION_DIM:
             raise DataError(f"joint_names must be {ACTION_DIM} distinct names, got {len(self.joint_names)}")
         missing = [c for c in CAMERAS if c not in self.cameras]
@@ -201,6 +210,9 @@ def write_episode(
             a["num_frames"] = np.int64(episode.num_frames)
             f.create_dataset(ACTION_DS, data=episode.action, chunks=episode.action.shape, fletcher32=True)
             f.create_dataset(STATE_DS, data=episode.state, chunks=episode.state.shape, fletcher32=True)
+            if episode.executed_action is not None:
+                arr = episode.executed_action
+                f.create_dataset(EXECUTED_DS, data=arr, chunks=arr.shape, fletcher32=True)
             for cam in episode.cameras:
                 arr = np.ascontiguousarray(episode.images[cam])
                 f.create_dataset(
@@ -296,6 +308,11 @@ def _read(f: h5py.File, images: bool) -> Episode:
     _check_ds(act_ds, np.dtype(np.float32), 2, ACTION_DS)
     _check_ds(st_ds, np.dtype(np.float32), 2, STATE_DS)
     t = act_ds.shape[0]
+    executed = None
+    if EXECUTED_DS in f:
+        ex_ds = _dataset(f, EXECUTED_DS)
+        _check_ds(ex_ds, np.dtype(np.float32), 2, EXECUTED_DS)
+        executed = ex_ds[()]
     if "num_frames" in a and _attr_scalar(a, "num_frames", int) != t:
         raise DataError(f"attribute num_frames={int(a['num_frames'])} but {ACTION_DS} has {t} frames")
     shapes: dict[str, tuple[int, int, int]] = {}
@@ -326,6 +343,7 @@ def _read(f: h5py.File, images: bool) -> Episode:
         config_hash=_attr_str(a, "config_hash", default=""),
         cameras=tuple(cams),
         image_shapes=shapes,
+        executed_action=executed,
     )
 
 

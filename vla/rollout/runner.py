@@ -43,7 +43,8 @@ class EpisodeResult:
     wall-clock seconds of each policy call (inference latency); episode_stats: the
     env's end-of-episode object statistics (JSON); policy_stats: the policy's ``stats()`` when it has
     one (the expert: IK time, grasp attempts). With ``record=True``: actions (T, 31) and states (T, 31)
-    float32 radians, images camera -> (T, H, W, 3) uint8. chunks: the executor's per-call records when
+    float32 radians, images camera -> (T, H, W, 3) uint8; executed_actions (T, 31) the actions actually
+    sent to the env when noise was injected (``actions`` then hold the policy's clean labels). chunks: the executor's per-call records when
     it keeps them (GRPO). index: the job's episode index (set by the worker pool); extra: whatever an
     in-worker episode handler adds (e.g. the written file's path).
     """
@@ -62,6 +63,7 @@ class EpisodeResult:
     episode_stats: dict[str, Any] = field(default_factory=dict)
     policy_stats: dict[str, Any] = field(default_factory=dict)
     actions: np.ndarray | None = None
+    executed_actions: np.ndarray | None = None
     states: np.ndarray | None = None
     images: dict[str, np.ndarray] = field(default_factory=dict)
     chunks: list[ChunkRecord] = field(default_factory=list)
@@ -87,7 +89,7 @@ class EpisodeResult:
         """A copy without the recorded frames (cheap to send between processes); chunks are kept."""
         import dataclasses
 
-        return dataclasses.replace(self, actions=None, states=None, images={})
+        return dataclasses.replace(self, actions=None, executed_actions=None, states=None, images={})
 
 
 @functools.lru_cache(maxsize=64)
@@ -114,19 +116,24 @@ class _Frames:
         self.capacity = max(int(capacity), 1)
         self.n = 0
         self.actions: np.ndarray | None = None
+        self.executed: np.ndarray | None = None
         self.states: np.ndarray | None = None
         self.images: dict[str, np.ndarray] = {}
 
     def _grow(self) -> None:
         self.capacity *= 2
         self.actions = np.resize(self.actions, (self.capacity, ACTION_DIM))
+        if self.executed is not None:
+            self.executed = np.resize(self.executed, (self.capacity, ACTION_DIM))
         self.states = np.resize(self.states, (self.capacity, self.states.shape[1]))
         self.images = {c: np.resize(a, (self.capacity, *a.shape[1:])) for c, a in self.images.items()}
 
-    def add(self, obs: dict[str, Any], action: np.ndarray) -> None:
+    def add(self, obs: dict[str, Any], action: np.ndarray, executed: np.ndarray | None = None) -> None:
         state = np.asarray(obs[OBS_STATE], dtype=np.float32)
         if self.actions is None:
             self.actions = np.empty((self.capacity, ACTION_DIM), np.float32)
+            if executed is not None:
+                self.executed = np.empty((self.capacity, ACTION_DIM), np.float32)
             self.states = np.empty((self.capacity, state.shape[0]), np.float32)
             for key, cam in IMAGE_KEY_TO_CAMERA.items():
                 if key in obs:
@@ -136,6 +143,8 @@ class _Frames:
             self._grow()
         t = self.n
         self.actions[t] = action
+        if self.executed is not None:
+            self.executed[t] = action if executed is None else executed
         self.states[t] = state
         for key, cam in IMAGE_KEY_TO_CAMERA.items():
             if cam in self.images:
@@ -166,6 +175,7 @@ def run_episode(
     instruction: str | None = None,
     max_steps: int | None = None,
     policy_seed: int | None = None,
+    action_noise: Any = None,
 ) -> EpisodeResult:
     """Run one episode from ``env.reset(seed, task)`` until it terminates, is truncated, or the policy
     gives up (``policy.done`` with a ``policy.failure`` set, as the expert does after a failed retry).
@@ -175,7 +185,9 @@ def run_episode(
     after this many control steps even if the env would go on (None: the env's limit). record: keep the
     per-step observations and actions (:class:`EpisodeResult` arrays). policy_seed: the seed given to a
     policy whose ``reset`` takes one (default ``seed``; GRPO gives each rollout of a group its own, so
-    sampling differs from the same initial state).
+    sampling differs from the same initial state). action_noise: a :class:`vla.rollout.noise.ActionNoise`
+    (DART collection): the env executes ``action_noise(action, policy.phase)`` while the recorded label
+    stays ``action``; reset with the episode seed.
     """
     t_start, cpu_start = time.perf_counter(), time.process_time()
     t_env = t_policy = 0.0
@@ -193,6 +205,8 @@ def run_episode(
     t0 = time.perf_counter()
     reset_policy(policy, seed if policy_seed is None else int(policy_seed))
     executor.reset()
+    if action_noise is not None:
+        action_noise.reset(seed)
     t_policy += time.perf_counter() - t0
 
     frames = _Frames(limit) if record else None
@@ -204,10 +218,11 @@ def run_episode(
             obs[TASK] = instruction
         t0 = time.perf_counter()
         action = executor.act(obs, policy)
+        executed = action if action_noise is None else action_noise(action, getattr(policy, "phase", None))
         t1 = time.perf_counter()
         if frames is not None:
-            frames.add(obs, action)
-        obs, _reward, terminated, truncated, info = env.step(action)
+            frames.add(obs, action, None if action_noise is None else executed)
+        obs, _reward, terminated, truncated, info = env.step(executed)
         t_env += time.perf_counter() - t1
         t_policy += t1 - t0
         steps += 1
@@ -246,6 +261,8 @@ def run_episode(
     )
     if frames is not None:
         result.actions, result.states, result.images = frames.arrays()
+        if frames.executed is not None:
+            result.executed_actions = frames.executed[: frames.n]
     timings["total"] = time.perf_counter() - t_start
     timings["cpu"] = time.process_time() - cpu_start
     result.timings = timings

@@ -36,6 +36,7 @@ from typing import Any
 
 from vla.errors import ConfigError, VLAError
 from vla.rollout.executor import ExecutorConfig, Policy, make_executor
+from vla.rollout.noise import ActionNoise, ActionNoiseConfig
 from vla.rollout.runner import EpisodeResult, run_episode
 from vla.sim.config import ConditionConfig, RobotConfig, SimConfig, TaskConfig
 
@@ -80,6 +81,8 @@ class RolloutSpec:
     render: build the renderer (False: physics only, no images). handler / handler_options: an in-worker
     ``vla.<module>:<function>(result, job, **options) -> EpisodeResult``. torch_threads: intra-op
     threads per worker for a torch policy (1 keeps W workers from oversubscribing W cores).
+    noise: DART action noise (:class:`vla.rollout.noise.ActionNoiseConfig`) for the episodes it
+    applies to (by job index); None or std 0: none.
     """
 
     sim: SimConfig = field(default_factory=SimConfig)
@@ -95,6 +98,7 @@ class RolloutSpec:
     handler: str = ""
     handler_options: dict[str, Any] = field(default_factory=dict)
     torch_threads: int = 1
+    noise: ActionNoiseConfig | None = None
 
     def __post_init__(self) -> None:
         if self.handler:
@@ -182,6 +186,8 @@ class Rollouts:
         self.handler = resolve_ref(spec.handler, "rollout handler") if spec.handler else None
         self._policy_spec: PolicySpec | None = None
         self.policy: Policy | None = None
+        noise = spec.noise
+        self.noise = ActionNoise(noise, self.env.control_dt) if noise is not None and noise.enabled else None
 
     def policy_for(self, pspec: PolicySpec) -> Policy:
         if self.policy is None or pspec != self._policy_spec:
@@ -201,6 +207,7 @@ class Rollouts:
             instruction=job.instruction,
             max_steps=job.max_steps,
             policy_seed=job.policy_seed,
+            action_noise=self.noise if self.noise is not None and self.spec.noise.applies_to(job.index) else None,
         )
         result.index = job.index
         if self.handler is not None:

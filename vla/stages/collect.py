@@ -39,6 +39,7 @@ from vla.config.scene import SceneStageConfig
 from vla.errors import ConfigError
 from vla.expert.policy import ExpertConfig
 from vla.keys import CAMERAS
+from vla.rollout.noise import ActionNoiseConfig
 
 HELP = "collect expert demonstrations as HDF5 episodes (resumable, parallel, shardable)"
 
@@ -52,7 +53,10 @@ class CollectConfig(SceneStageConfig):
     """episodes: N (episode i uses seed ``seed + i``). out: the run directory. workers: processes
     (1 = in-process). overwrite: replace a run with a different config (and re-collect this shard).
     shard / shards: collect only the episodes with i % shards == shard. compression: image compression
-    (``vla.data.episodes.COMPRESSIONS``). expert: the analytic expert's knobs. progress: show the bar."""
+    (``vla.data.episodes.COMPRESSIONS``). expert: the analytic expert's knobs. noise: DART noise on the
+    executed action (:class:`vla.rollout.noise.ActionNoiseConfig`; ``noise.std=0`` is off, the default):
+    the file's ``action`` stays the expert's label and ``executed_action`` records what ran.
+    progress: show the bar."""
 
     episodes: int = 10
     out: str = "data/episodes"
@@ -62,6 +66,7 @@ class CollectConfig(SceneStageConfig):
     shards: int = 1
     compression: str = "lzf"
     expert: ExpertConfig = field(default_factory=ExpertConfig)
+    noise: ActionNoiseConfig = field(default_factory=ActionNoiseConfig)
     progress: bool = True
 
     def __post_init__(self) -> None:
@@ -109,6 +114,8 @@ def episode_config(cfg: CollectConfig) -> dict[str, Any]:
         "condition": plain(cfg.condition),
         "sim": sim,
         "expert": plain(cfg.expert),
+        # only when on, so that runs collected before noise existed keep their hash
+        **({"noise": plain(cfg.noise)} if cfg.noise.enabled else {}),
     }
 
 
@@ -276,6 +283,7 @@ def write_result(
         fps=fps,
         robot=robot,
         action=result.actions,
+        executed_action=result.executed_actions,
         state=result.states,
         images=result.images,
         randomization=result.randomization,
@@ -343,6 +351,7 @@ def run(cfg: CollectConfig) -> dict[str, Any]:
         policy=PolicySpec("expert", {"cfg": cfg.expert}),
         executor=ExecutorConfig(name="receding", replan_interval=None),  # the expert plans every step
         record=True,
+        noise=cfg.noise if cfg.noise.enabled else None,
         handler="vla.stages.collect:write_result",
         handler_options={
             "out": str(out),
