@@ -101,7 +101,8 @@ class HoldPolicy:
 def test_run_episode_executes_noisy_actions_and_records_clean_labels(env):
     noise = ActionNoise(ActionNoiseConfig(std=0.05, tau=0.3), env.control_dt)
     policy = HoldPolicy(env.home_posture)
-    r = run_episode(env, policy, RecedingExecutor(None), seed=2, record=True, max_steps=40, action_noise=noise)
+    ex = RecedingExecutor(None)
+    r = run_episode(env, policy, ex, seed=2, record=True, max_steps=40, action_noise=noise)
     assert r.executed_actions is not None and r.executed_actions.shape == r.actions.shape == (40, 31)
     np.testing.assert_allclose(r.actions, np.repeat(policy.home[None], 40, 0))  # the labels are clean
     diff = r.executed_actions - r.actions

@@ -143,7 +143,8 @@ class Episode:
         if self.state.shape[0] != t:
             raise DataError(f"{STATE_DS} has {self.state.shape[0]} frames but {ACTION_DS} has {t}")
         if self.executed_action is not None and self.executed_action.shape[0] != t:
-            raise DataError(f"{EXECUTED_DS} has {self.executed_action.shape[0]} frames but {ACTION_DS} has {t}")
+            n = self.executed_action.shape[0]
+            raise DataError(f"{EXECUTED_DS} has {n} frames but {ACTION_DS} has {t}")
         if len(self.joint_names) != ACTION_DIM or len(set(self.joint_names)) != ACTION_DIM:
             raise DataError(f"joint_names must be {ACTION_DIM} distinct names, got {len(self.joint_names)}")
         missing = [c for c in CAMERAS if c not in self.cameras]

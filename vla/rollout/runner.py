@@ -44,9 +44,10 @@ class EpisodeResult:
     env's end-of-episode object statistics (JSON); policy_stats: the policy's ``stats()`` when it has
     one (the expert: IK time, grasp attempts). With ``record=True``: actions (T, 31) and states (T, 31)
     float32 radians, images camera -> (T, H, W, 3) uint8; executed_actions (T, 31) the actions actually
-    sent to the env when noise was injected (``actions`` then hold the policy's clean labels). chunks: the executor's per-call records when
-    it keeps them (GRPO). index: the job's episode index (set by the worker pool); extra: whatever an
-    in-worker episode handler adds (e.g. the written file's path).
+    sent to the env when noise was injected (``actions`` then hold the policy's clean labels).
+    chunks: the executor's per-call records when it keeps them (GRPO). index: the job's episode index
+    (set by the worker pool); extra: whatever an in-worker episode handler adds (e.g. the written
+    file's path).
     """
 
     task: str

@@ -197,6 +197,8 @@ class Rollouts:
 
     def run(self, job: EpisodeJob) -> EpisodeResult:
         policy = self.policy_for(job.policy or self.spec.policy)
+        spec_noise = self.spec.noise
+        noisy = self.noise is not None and spec_noise is not None and spec_noise.applies_to(job.index)
         result = run_episode(
             self.env,
             policy,
@@ -207,7 +209,7 @@ class Rollouts:
             instruction=job.instruction,
             max_steps=job.max_steps,
             policy_seed=job.policy_seed,
-            action_noise=self.noise if self.noise is not None and self.spec.noise.applies_to(job.index) else None,
+            action_noise=self.noise if noisy else None,
         )
         result.index = job.index
         if self.handler is not None:
