@@ -394,3 +394,20 @@ def test_summary_round_trip(tmp_path: Path) -> None:
         TaskCounts(1, 2)
     with pytest.raises(DataError, match="summary not found"):
         read_summary(tmp_path / "nowhere")
+
+
+def test_executed_action_round_trips_and_is_validated(tmp_path: Path) -> None:
+    ep = make_episode()
+    executed = ep.action + np.float32(0.01)
+    noisy = Episode(**{**_fields(ep), "executed_action": executed})
+    path = write_episode(tmp_path / "episode_000000.hdf5", noisy)
+    back = read_episode(path)
+    np.testing.assert_array_equal(back.executed_action, executed)
+    np.testing.assert_array_equal(back.action, ep.action)
+    assert read_episode(write_episode(tmp_path / "episode_000001.hdf5", ep)).executed_action is None
+    with pytest.raises(DataError, match="executed_action has 11 frames but action has 12"):
+        Episode(**{**_fields(ep), "executed_action": executed[:-1]})
+    bad = executed.copy()
+    bad[3, 2] = np.inf
+    with pytest.raises(DataError, match="executed_action has a non-finite value at frame 3, dof 2"):
+        Episode(**{**_fields(ep), "executed_action": bad})

@@ -4,7 +4,13 @@ experiment (the expert through eval) whose rerun reuses the finished stage."""
 from __future__ import annotations
 
 import json
+import os
 import shlex
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import pytest
 import yaml
@@ -113,17 +119,18 @@ def test_bad_experiment_is_one_line():
     assert "unknown experiment 'nope'" in line
 
 
-def test_expert_eval_experiment_runs_then_reuses(tmp_path, monkeypatch):
+def _mini_experiment(tmp_path, monkeypatch, episodes: int = 1):
+    """A config tree with one more experiment, ``mini``: the expert through eval on pick_red_cup."""
     exp_dir = tmp_path / "configs"
     (exp_dir / "experiment").mkdir(parents=True)
-    for item in CONFIG_DIR.iterdir():  # a config tree with one more experiment in it
+    for item in CONFIG_DIR.iterdir():
         if item.name != "experiment":
             (exp_dir / item.name).symlink_to(item)
     root = tmp_path / "exp"
     stage = {
         "checkpoint": "expert",
         "task": "pick_red_cup",
-        "episodes": 1,
+        "episodes": episodes,
         "seed": 7,
         "sim.image_size": 32,
         "out": "${root}/eval",
@@ -134,6 +141,52 @@ def test_expert_eval_experiment_runs_then_reuses(tmp_path, monkeypatch):
         "# @package _global_\n" + yaml.safe_dump(spec, sort_keys=False)
     )
     monkeypatch.setenv("VLA_CONFIG_DIR", str(exp_dir))
+    return root
+
+
+def _children(pid: int) -> list[int]:
+    try:
+        return [int(c) for c in Path(f"/proc/{pid}/task/{pid}/children").read_text().split()]
+    except OSError:
+        return []
+
+
+def _alive(pid: int) -> bool:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().split()[2] != "Z"
+    except OSError:
+        return False
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGKILL])
+def test_a_stopped_pipeline_stops_its_stage(tmp_path, monkeypatch, sig):
+    _mini_experiment(tmp_path, monkeypatch, episodes=500)
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "vla.cli", "pipeline", "experiment=mini"],
+        cwd=ROOT,
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    deadline = time.time() + 120
+    stage: list[int] = []
+    while time.time() < deadline and not stage and proc.poll() is None:
+        stage = _children(proc.pid)
+        time.sleep(0.1)
+    assert stage, "the pipeline never started its stage process"
+    time.sleep(2.0)  # let the stage get going
+    os.kill(proc.pid, sig)
+    rc = proc.wait(timeout=60)
+    assert rc == (128 + sig if sig == signal.SIGTERM else -sig)
+    t0 = time.time()
+    while any(_alive(p) for p in stage) and time.time() - t0 < 30:
+        time.sleep(0.1)
+    assert not any(_alive(p) for p in stage), "the stage outlived its pipeline"
+
+
+def test_expert_eval_experiment_runs_then_reuses(tmp_path, monkeypatch):
+    root = _mini_experiment(tmp_path, monkeypatch)
     first = ok(vla("pipeline", "experiment=mini", "seed=1", timeout=600, cwd=ROOT))
     summary = json.loads((root / "pipeline.json").read_text())
     assert [s["action"] for s in summary["stages"]] == ["run"]

@@ -19,7 +19,9 @@ a whole independent replicate with the seeds of every stage shifted alike (colle
 from __future__ import annotations
 
 import json
+import os
 import re
+import signal
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -27,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from vla.errors import ConfigError, DataError
+from vla.proc import die_with_parent
 
 RUNNABLE = ("collect", "convert", "train", "grpo", "eval")
 """Stages an experiment may contain, in the order a pipeline normally runs them."""
@@ -147,8 +150,37 @@ def stage_argv(run: StageRun, extra: list[str]) -> list[str]:
 
 
 def run_stage_process(argv: list[str]) -> int:
-    """``vla <argv>`` as its own process (this interpreter); its exit code."""
-    return subprocess.call([sys.executable, "-m", "vla.cli", *argv])
+    """``vla <argv>`` as its own process (this interpreter); its exit code.
+
+    The stage dies with the pipeline: SIGTERM to the pipeline is passed on to it (and waited for), and
+    a pipeline killed outright takes it down too (``vla.proc.die_with_parent``), so no orphaned stage
+    goes on using the machine or writing into the experiment.
+    """
+    parent = os.getpid()
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "vla.cli", *argv], preexec_fn=lambda: die_with_parent(parent)
+    )
+
+    received: list[int] = []
+
+    def forward(signum: int, frame: Any) -> None:
+        received.append(signum)
+        proc.send_signal(signum)
+
+    previous = signal.signal(signal.SIGTERM, forward)
+    try:
+        rc = proc.wait()
+        if received:  # the pipeline itself was told to stop: stop after the stage has
+            raise SystemExit(128 + received[0])
+        return rc
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+        if proc.poll() is None:  # e.g. Ctrl-C in the pipeline: the stage got it too; give it a moment
+            try:
+                proc.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
 
 
 def eval_rows(runs: list[StageRun]) -> list[dict[str, Any]]:

@@ -35,6 +35,7 @@ from multiprocessing.connection import Connection, wait
 from typing import Any
 
 from vla.errors import ConfigError, VLAError
+from vla.proc import die_with_parent
 from vla.rollout.executor import ExecutorConfig, Policy, make_executor
 from vla.rollout.noise import ActionNoise, ActionNoiseConfig
 from vla.rollout.runner import EpisodeResult, run_episode
@@ -244,24 +245,10 @@ def _raise_exit(signum: int, frame: Any) -> None:
     raise SystemExit(128 + signum)
 
 
-def _die_with_parent(parent_pid: int) -> None:
-    """Ask Linux to SIGTERM this process when its parent dies (no-op elsewhere)."""
-    if sys.platform.startswith("linux"):
-        try:
-            import ctypes
-
-            libc = ctypes.CDLL("libc.so.6", use_errno=True)
-            libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
-        except (OSError, AttributeError):
-            pass
-    if os.getppid() != parent_pid:  # the parent died before prctl took effect
-        raise SystemExit(1)
-
-
 def _worker_main(wid: int, spec: RolloutSpec, conn: Connection, parent_pid: int) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C and stops us
     signal.signal(signal.SIGTERM, _raise_exit)  # SystemExit: temporary files are cleaned up
-    _die_with_parent(parent_pid)
+    die_with_parent(parent_pid)
     os.environ.setdefault("OMP_NUM_THREADS", str(spec.torch_threads))
     os.environ.setdefault("MKL_NUM_THREADS", str(spec.torch_threads))
     try:
