@@ -1,6 +1,7 @@
 # vla collect: expert demonstrations as HDF5 episodes (vla.stages.collect).
 #   vla collect task=all episodes=250 seed=0 out=data/episodes workers=2
 #   vla collect -m shard=0,1 shards=2 task=all episodes=250 out=data/episodes   (Hydra multirun shards)
+#   vla collect task=pick_red_cup episodes=300 noise.std=0.05 out=data/dart   (DART noise: vla.rollout.noise)
 # Episode i uses seed seed+i and, for task=all, the (i mod 5)-th task of configs/task/all.yaml.
 defaults:
   - collect_schema
