@@ -17,6 +17,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pytest
+from cli_helpers import alive, child_pids
 
 from vla.data.episodes import is_complete, list_episodes, read_episode, read_summary
 
@@ -123,20 +124,6 @@ def test_same_seed_gives_identical_actions_and_states(all_run: Path, tmp_path: P
     np.testing.assert_array_equal(a_st, b_st)
 
 
-def _children(pid: int) -> list[int]:
-    try:
-        return [int(c) for c in Path(f"/proc/{pid}/task/{pid}/children").read_text().split()]
-    except OSError:
-        return []
-
-
-def _alive(pid: int) -> bool:
-    try:
-        return Path(f"/proc/{pid}/stat").read_text().split()[2] != "Z"
-    except OSError:
-        return False
-
-
 @pytest.fixture(scope="module")
 def resumed(tmp_path_factory) -> Path:
     """A 3-episode run killed with SIGKILL after its first file, damaged further, then rerun."""
@@ -152,7 +139,7 @@ def resumed(tmp_path_factory) -> Path:
     deadline = time.time() + 600
     workers: set[int] = set()
     while time.time() < deadline and proc.poll() is None:
-        workers |= set(_children(proc.pid))
+        workers |= set(child_pids(proc.pid))
         if list_episodes(out):
             break
         time.sleep(0.05)
@@ -162,9 +149,9 @@ def resumed(tmp_path_factory) -> Path:
     # the workers die with their parent (PR_SET_PDEATHSIG), so nothing keeps writing into out
     assert workers, "no worker processes were seen"
     t0 = time.time()
-    while any(_alive(w) for w in workers) and time.time() - t0 < 30:
+    while any(alive(w) for w in workers) and time.time() - t0 < 30:
         time.sleep(0.1)
-    assert not any(_alive(w) for w in workers)
+    assert not any(alive(w) for w in workers)
     present = {int(p.name[8:14]) for p in list_episodes(out)}
     assert 1 <= len(present) < 3
     # what a kill during writing leaves: a temporary of a dead process and a truncated final file

@@ -10,11 +10,10 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import pytest
 import yaml
-from cli_helpers import ROOT, ok, one_error_line, vla
+from cli_helpers import ROOT, alive, child_pids, ok, one_error_line, vla
 
 from vla.config import CONFIG_DIR
 from vla.errors import ConfigError
@@ -144,20 +143,6 @@ def _mini_experiment(tmp_path, monkeypatch, episodes: int = 1):
     return root
 
 
-def _children(pid: int) -> list[int]:
-    try:
-        return [int(c) for c in Path(f"/proc/{pid}/task/{pid}/children").read_text().split()]
-    except OSError:
-        return []
-
-
-def _alive(pid: int) -> bool:
-    try:
-        return Path(f"/proc/{pid}/stat").read_text().split()[2] != "Z"
-    except OSError:
-        return False
-
-
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGKILL])
 def test_a_stopped_pipeline_stops_its_stage(tmp_path, monkeypatch, sig):
     _mini_experiment(tmp_path, monkeypatch, episodes=500)
@@ -172,7 +157,7 @@ def test_a_stopped_pipeline_stops_its_stage(tmp_path, monkeypatch, sig):
     deadline = time.time() + 120
     stage: list[int] = []
     while time.time() < deadline and not stage and proc.poll() is None:
-        stage = _children(proc.pid)
+        stage = child_pids(proc.pid)
         time.sleep(0.1)
     assert stage, "the pipeline never started its stage process"
     time.sleep(2.0)  # let the stage get going
@@ -180,9 +165,9 @@ def test_a_stopped_pipeline_stops_its_stage(tmp_path, monkeypatch, sig):
     rc = proc.wait(timeout=60)
     assert rc == (128 + sig if sig == signal.SIGTERM else -sig)
     t0 = time.time()
-    while any(_alive(p) for p in stage) and time.time() - t0 < 30:
+    while any(alive(p) for p in stage) and time.time() - t0 < 30:
         time.sleep(0.1)
-    assert not any(_alive(p) for p in stage), "the stage outlived its pipeline"
+    assert not any(alive(p) for p in stage), "the stage outlived its pipeline"
 
 
 def test_expert_eval_experiment_runs_then_reuses(tmp_path, monkeypatch):

@@ -6,6 +6,9 @@
 #   vla pipeline experiment=act_dart_cup only=[collect,convert]   (the shared dataset, if not there yet)
 #   vla pipeline experiment=tiny_dart_cup                          (the BC checkpoints)
 #   vla pipeline experiment=grpo_dart_cup
+# Status (session 3): the tiny_tokens start scores 4/50 greedy, below the 20-80% issue 6 starts from;
+# a first run sampled 1 success in its 64 iteration-1 rollouts at T=1 and was stopped. A better start
+# (the 300-demo recipe of tiny_dart_cup300 with the token head) is the next step.
 name: grpo_dart_cup
 root: data/experiments/grpo_dart_cup
 stages:
