@@ -42,3 +42,12 @@ stages:
       video: true
       video_episodes: 2
       out: ${root}/eval/tiny_continuous
+  - eval:
+      checkpoint: ${root}/tiny_continuous
+      task: pick_red_cup
+      condition: randomized
+      episodes: 100
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      out: ${root}/eval/randomized
