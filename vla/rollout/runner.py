@@ -145,7 +145,7 @@ class _Frames:
         t = self.n
         self.actions[t] = action
         if self.executed is not None:
-            self.executed[t] = action if executed is None else executed
+            self.executed[t] = executed
         self.states[t] = state
         for key, cam in IMAGE_KEY_TO_CAMERA.items():
             if cam in self.images:

@@ -198,8 +198,7 @@ class Rollouts:
 
     def run(self, job: EpisodeJob) -> EpisodeResult:
         policy = self.policy_for(job.policy or self.spec.policy)
-        spec_noise = self.spec.noise
-        noisy = self.noise is not None and spec_noise is not None and spec_noise.applies_to(job.index)
+        noisy = self.noise is not None and self.noise.cfg.applies_to(job.index)
         result = run_episode(
             self.env,
             policy,

@@ -351,7 +351,7 @@ def run(cfg: CollectConfig) -> dict[str, Any]:
         policy=PolicySpec("expert", {"cfg": cfg.expert}),
         executor=ExecutorConfig(name="receding", replan_interval=None),  # the expert plans every step
         record=True,
-        noise=cfg.noise if cfg.noise.enabled else None,
+        noise=cfg.noise,
         handler="vla.stages.collect:write_result",
         handler_options={
             "out": str(out),
