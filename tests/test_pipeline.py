@@ -14,6 +14,7 @@ import time
 import pytest
 import yaml
 from cli_helpers import ROOT, alive, child_pids, ok, one_error_line, vla
+from policy_helpers import save_tiny_checkpoint
 
 from vla.config import CONFIG_DIR
 from vla.errors import ConfigError
@@ -85,7 +86,7 @@ def test_reuse_decisions_follow_the_outputs_on_disk(tmp_path):
     assert plan(StageRun(3, "collect", {"out": str(tmp_path / "c"), "seed": 0})) == ("run", [])
 
 
-def test_committed_experiments_compose():
+def test_committed_experiments_compose(tmp_path):
     import importlib
 
     from hydra.core.config_store import ConfigStore
@@ -94,6 +95,7 @@ def test_committed_experiments_compose():
 
     names = sorted(p.stem for p in (CONFIG_DIR / "experiment").glob("*.yaml"))
     assert {"demo", "act_cpu"} <= set(names)
+    token_ckpt = save_tiny_checkpoint(tmp_path / "tokens", 32, head="tokens")
     proc = ok(vla("pipeline", "experiment=act_cpu", "dry_run=true", timeout=120))
     assert proc.stdout.count("dry_run") >= 6 and "vla train policy=act" in proc.stdout
     for name in names:
@@ -108,6 +110,8 @@ def test_committed_experiments_compose():
             if run.stage == "eval":  # the checkpoint does not exist yet: the expert stands in (no network)
                 args["checkpoint"] = "expert"
                 args.pop("quantize", None)
+            if run.stage == "grpo":  # its start comes from another experiment: a real token one stands in
+                args["checkpoint"] = str(token_ckpt)
             module = importlib.import_module(STAGES[run.stage])
             ConfigStore.instance().store(name=f"{run.stage}_schema", node=module.SCHEMA)
             validate(run.stage, module.SCHEMA, to_overrides(args), multirun=False)  # SystemExit(2) on error
