@@ -16,6 +16,7 @@ from policy_helpers import save_tiny_checkpoint
 
 from vla.train.grpo import (
     GROUP_SEED_BASE,
+    KL_TOKEN_CLAMP,
     chunk_batch,
     clipped_loss,
     group_advantages,
@@ -81,6 +82,11 @@ def test_clipped_loss_matches_hand_computation():
     k3 = [(0.5 / p) - math.log(0.5 / p) - 1 for p in (0.8, 0.3)]
     assert st.kl == pytest.approx(sum(k3) / 2, rel=1e-6)
     assert float(loss.detach()) == pytest.approx(-(1.28 * 2 + 0.6 * 2) / 2 + 0.5 * sum(k3) / 2, rel=1e-6)
+    # a token the current policy all but rules out (ref far above it) counts at most KL_TOKEN_CLAMP nats
+    far = torch.log(torch.tensor([[[0.8, 1e-12]]]))
+    ref = torch.log(torch.tensor([[[0.8, 0.9]]]))
+    _, st = clipped_loss(far, far, torch.tensor([1.0]), torch.tensor([[True]]), logp_ref=ref)
+    assert st.kl == pytest.approx((0.0 + KL_TOKEN_CLAMP) / 2)
     # at ratio 1 (the first minibatch of an iteration) the loss is -mean(A) and nothing is clipped
     loss, st = clipped_loss(logp_old.clone(), logp_old, torch.tensor([3.0]), mask)
     assert float(loss.detach()) == pytest.approx(-3.0) and st.clip_fraction == 0.0

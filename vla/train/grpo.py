@@ -82,6 +82,12 @@ def informative_groups(rewards: np.ndarray) -> np.ndarray:
     return r.max(axis=1) > r.min(axis=1)
 
 
+KL_LOG_RATIO_CLAMP = 20.0
+"""Bound on |log p_ref - log p| per token inside the k3 KL estimate (nats)."""
+KL_TOKEN_CLAMP = 10.0
+"""Bound on one token's k3 KL estimate (nats), as verl's ``low_var_kl``."""
+
+
 @dataclass
 class LossStats:
     """Detached statistics of one clipped-loss evaluation (means over the masked tokens)."""
@@ -110,7 +116,9 @@ def clipped_loss(
     time; advantages (B,): one per chunk (its rollout's); mask (B, k, A) or (B, k) bool: executed tokens.
     ratio = exp(logp - logp_old); per token -min(ratio A, clip(ratio, 1 - clip_low, 1 + clip_high) A);
     the loss is the mean over masked tokens (token-level normalization) plus kl_coef x mean k3 estimate
-    of KL(current || ref), k3 = exp(ref - logp) - (ref - logp) - 1 (via expm1). clip_fraction: masked
+    of KL(current || ref), k3 = exp(d) - d - 1 with d = ref - logp, bounded as verl's ``low_var_kl``
+    (d clamped to +-KL_LOG_RATIO_CLAMP, k3 to KL_TOKEN_CLAMP): a token the current policy has all but
+    ruled out gives exp(d) ~ 1e7 unbounded, which swamps the mean (seen in a CPU run). clip_fraction: masked
     tokens whose clipped term is the active (smaller) one and differs from the unclipped one.
     """
     if mask.ndim == logp.ndim - 1:
@@ -126,8 +134,8 @@ def clipped_loss(
     policy_loss = (per_token * m).sum() / denom
     kl = torch.zeros((), dtype=logp.dtype, device=logp.device)
     if logp_ref is not None:
-        d = logp_ref - logp
-        kl = ((torch.expm1(d) - d) * m).sum() / denom
+        d = (logp_ref - logp).clamp(-KL_LOG_RATIO_CLAMP, KL_LOG_RATIO_CLAMP)
+        kl = ((torch.expm1(d) - d).clamp(max=KL_TOKEN_CLAMP) * m).sum() / denom
     loss = policy_loss + kl_coef * kl if kl_coef else policy_loss
     with torch.no_grad():
         is_clipped = (clipped < unclipped) & (clipped != unclipped)
