@@ -14,6 +14,7 @@ import torch
 from cli_helpers import ok, one_error_line, vla
 from policy_helpers import save_tiny_checkpoint
 
+from vla.errors import ConfigError
 from vla.train.grpo import (
     GROUP_SEED_BASE,
     KL_TOKEN_CLAMP,
@@ -121,6 +122,27 @@ def test_chunk_batch_takes_executed_chunks_with_their_rollout_advantage():
     assert batch.advantages.tolist() == [1.0, 1.0, -1.0]
     assert batch.mask.tolist() == [[True, True, False]] * 3
     assert batch.tokens[:, 0, 0].tolist() == [0, 1, 0]
+    assert batch.rollout_rows.tolist() == [4, 4, 2]  # executed control steps of each chunk's rollout
+    assert batch.weights("token").tolist() == [1.0, 1.0, 1.0]
+    assert batch.weights("rollout").tolist() == [0.25, 0.25, 0.5]
+    with pytest.raises(ConfigError, match="unknown loss_agg"):
+        batch.weights("sequence")
+
+
+def test_rollout_aggregation_weighs_each_rollout_once_whatever_its_length():
+    # rollout a (A = +1) runs 1 chunk of 2 steps, rollout b (A = -1) 3 chunks of 2 steps; ratio 1 everywhere
+    logp = torch.zeros(4, 2, 1, requires_grad=True)
+    adv = torch.tensor([1.0, -1.0, -1.0, -1.0])
+    mask = torch.ones(4, 2, dtype=torch.bool)
+    # token level: 2 tokens at -1 x (+1) and 6 at -1 x (-1): mean +0.5, the failure outweighs the success
+    loss, _ = clipped_loss(logp, logp.detach(), adv, mask)
+    assert float(loss) == pytest.approx((-2 + 6) / 8)
+    # per rollout: mean(-1) for a and mean(+1) for b, averaged: 0, whatever the lengths
+    w = torch.tensor([1 / 2, 1 / 6, 1 / 6, 1 / 6])
+    loss, _ = clipped_loss(logp, logp.detach(), adv, mask, weights=w)
+    assert float(loss) == pytest.approx(0.0, abs=1e-7)
+    (g,) = torch.autograd.grad(loss, logp)
+    assert g[0].sum() == pytest.approx(-0.5) and g[1:].sum() == pytest.approx(0.5)  # equal and opposite
 
 
 # ---------------------------------------------------------------------------------------------- end to end
@@ -269,3 +291,7 @@ def test_grpo_config_errors_are_one_line(tmp_path):
         vla("grpo", f"checkpoint={tmp_path / 'x'}", "group_size=1", f"out={tmp_path / 'o'}")
     )
     assert "group_size" in line
+    line = one_error_line(
+        vla("grpo", f"checkpoint={tmp_path / 'x'}", "loss_agg=sequence", f"out={tmp_path / 'o'}")
+    )
+    assert "unknown loss_agg 'sequence'" in line and "rollout" in line

@@ -7,7 +7,8 @@ eval's default seeds 100000 + i and collect's 0 + i) and n token-sampled rollout
 ``temperature``); reward = success (0/1); advantage = (R - group mean) / (group std + eps); groups with
 equal rewards are dropped and resampled (at most ``group_budget`` groups an iteration); ``epochs``
 passes of the asymmetric clipped objective (``clip_low`` / ``clip_high``, default 0.2 / 0.28) with an
-optional ``kl_coef`` KL penalty to the frozen initial policy.
+optional ``kl_coef`` KL penalty to the frozen initial policy, averaged per rollout (``loss_agg=rollout``,
+the default) or over all tokens (``loss_agg=token``).
 
 Outputs in ``out``: ``checkpoints/<iteration:06d>/`` + ``checkpoints/last`` (the ``vla train`` layout;
 ``vla eval checkpoint=<out>`` loads the newest), ``metrics.jsonl`` (a line per iteration: iteration,
@@ -27,6 +28,8 @@ from vla.rollout.executor import ExecutorConfig
 from vla.train.logging import WandbConfig
 
 HELP = "GRPO fine-tuning of a token policy on task success: group advantages, dynamic filtering, clipped loss"
+LOSS_AGGS = ("rollout", "token")
+"""How the clipped loss averages its tokens (``GRPOConfig.loss_agg``)."""
 
 
 @dataclass
@@ -36,7 +39,9 @@ class GRPOConfig(SceneStageConfig):
     iterations: N; groups: G kept groups per iteration; group_size: n rollouts per group (>= 2);
     group_budget: most groups sampled in one iteration while resampling filtered ones (null: 3 G).
     temperature: token sampling temperature (> 0). eps: advantage denominator guard.
-    clip_low / clip_high: the ratio clip range [1 - clip_low, 1 + clip_high]. kl_coef: weight of the k3
+    clip_low / clip_high: the ratio clip range [1 - clip_low, 1 + clip_high]. loss_agg: ``rollout`` (each
+    rollout's tokens averaged, then the rollouts: GRPO) or ``token`` (all executed tokens: DAPO; it lets a
+    long failed rollout outweigh a short success). kl_coef: weight of the k3
     KL(current || initial) penalty (0: reported only). epochs: optimizer passes over each batch;
     minibatch_size: chunks per optimizer step; lr, weight_decay (AdamW), max_grad_norm.
     max_steps: cap on control steps per rollout (null: the task's max_seconds). executor: the chunk
@@ -55,6 +60,7 @@ class GRPOConfig(SceneStageConfig):
     eps: float = 1e-6
     clip_low: float = 0.2
     clip_high: float = 0.28
+    loss_agg: str = "rollout"
     kl_coef: float = 0.0
     epochs: int = 2
     minibatch_size: int = 64
@@ -91,6 +97,8 @@ class GRPOConfig(SceneStageConfig):
             raise ConfigError(f"seed must be >= 0, got {self.seed}")
         if not self.temperature > 0:
             raise ConfigError(f"temperature must be > 0 for GRPO sampling, got {self.temperature}")
+        if self.loss_agg not in LOSS_AGGS:
+            raise ConfigError(f"unknown loss_agg {self.loss_agg!r}: use one of {', '.join(LOSS_AGGS)}")
         if not (0 <= self.clip_low < 1 and self.clip_high >= 0):
             raise ConfigError(
                 f"need 0 <= clip_low < 1 and clip_high >= 0, got {self.clip_low} / {self.clip_high}"

@@ -13,7 +13,10 @@ One iteration (``vla grpo``):
    are dropped (dynamic filtering, DAPO); replacements are sampled (q = G, G+1, ...) until G groups are
    kept or ``group_budget`` groups have been sampled this iteration.
 3. ``epochs`` passes over the kept chunks in shuffled minibatches of the clipped surrogate (asymmetric
-   clip ``[1 - clip_low, 1 + clip_high]``, token-level mean over the executed tokens) plus
+   clip ``[1 - clip_low, 1 + clip_high]``) averaged per rollout then over rollouts (``loss_agg=rollout``,
+   GRPO's 1/|o_i| form: every rollout weighs its advantage whatever its length) or over all executed
+   tokens (``loss_agg=token``, DAPO's form, where a failed rollout that runs to the step limit outweighs
+   a short success and the net push-down on sampled tokens flattens the policy), plus
    ``kl_coef`` x KL(current || frozen initial policy) (k3 estimator); AdamW, gradient-norm clipping.
 4. Save a checkpoint (same layout as ``vla train``: ``<out>/checkpoints/<iteration:06d>`` + ``last``; eval
    loads it) with the optimizer + RNG state; append a line to ``<out>/metrics.jsonl``.
@@ -109,22 +112,27 @@ def clipped_loss(
     clip_high: float = 0.28,
     kl_coef: float = 0.0,
     logp_ref: torch.Tensor | None = None,
+    weights: torch.Tensor | None = None,
 ) -> tuple[torch.Tensor, LossStats]:
     """The PPO/DAPO clipped surrogate over per-token log-probs.
 
     logp (B, k, A): current log-probs (differentiable); logp_old: behaviour log-probs recorded at rollout
     time; advantages (B,): one per chunk (its rollout's); mask (B, k, A) or (B, k) bool: executed tokens.
-    ratio = exp(logp - logp_old); per token -min(ratio A, clip(ratio, 1 - clip_low, 1 + clip_high) A);
-    the loss is the mean over masked tokens (token-level normalization) plus kl_coef x mean k3 estimate
-    of KL(current || ref), k3 = exp(d) - d - 1 with d = ref - logp, bounded as verl's ``low_var_kl``
-    (d clamped to +-KL_LOG_RATIO_CLAMP, k3 to KL_TOKEN_CLAMP): a token the current policy has all but
-    ruled out gives exp(d) ~ 1e7 unbounded, which swamps the mean (seen in a CPU run). clip_fraction: masked
-    tokens whose clipped term is the active (smaller) one and differs from the unclipped one.
+    ratio = exp(logp - logp_old); per token -min(ratio A, clip(ratio, 1 - clip_low, 1 + clip_high) A).
+    The loss is the mean over masked tokens, weighted per chunk by ``weights`` (B,) when given (None: all
+    1, token-level normalization; 1 / its rollout's executed tokens: the per-rollout mean), plus kl_coef
+    x the mean k3 estimate of KL(current || ref): k3 = exp(d) - d - 1 with d = ref - logp, bounded as
+    verl's ``low_var_kl`` (d clamped to +-KL_LOG_RATIO_CLAMP, k3 to KL_TOKEN_CLAMP), because a token the
+    current policy has all but ruled out gives exp(d) ~ 1e7 unbounded and swamps the mean (seen in a CPU
+    run). clip_fraction: masked tokens whose clipped term is the active (smaller) one and differs from the
+    unclipped one.
     """
     if mask.ndim == logp.ndim - 1:
         mask = mask.unsqueeze(-1).expand_as(logp)
     m = mask.to(logp.dtype)
-    denom = m.sum().clamp_min(1.0)
+    if weights is not None:
+        m = m * weights.to(logp.dtype).reshape(-1, *([1] * (logp.ndim - 1)))
+    denom = m.sum().clamp_min(1.0 if weights is None else 1e-12)
     adv = advantages.to(logp.dtype).reshape(-1, *([1] * (logp.ndim - 1)))
     log_ratio = logp - logp_old
     ratio = torch.exp(log_ratio)
@@ -200,23 +208,35 @@ def sampling_policy(
 class ChunkBatch:
     """The executed chunks of the kept rollouts, flattened: observations (numpy, as the env gave them),
     tokens (N, k, A) int64, logp_old (N, k, A) float32 behaviour log-probs, mask (N, k) bool executed rows,
-    advantages (N,) float32 (their rollout's)."""
+    advantages (N,) float32 (their rollout's), rollout_rows (N,) int64: executed rows of the chunk's whole
+    rollout (its length in control steps)."""
 
     observations: list[dict[str, Any]]
     tokens: np.ndarray
     logp_old: np.ndarray
     mask: np.ndarray
     advantages: np.ndarray
+    rollout_rows: np.ndarray
 
     def __len__(self) -> int:
         return len(self.observations)
+
+    def weights(self, loss_agg: str) -> np.ndarray:
+        """(N,) float32 per-chunk token weights of ``clipped_loss``: ``token`` all 1; ``rollout``
+        1 / rollout_rows (each rollout's tokens sum to one rollout's worth)."""
+        if loss_agg == "token":
+            return np.ones(len(self), np.float32)
+        if loss_agg == "rollout":
+            return (1.0 / np.maximum(self.rollout_rows, 1)).astype(np.float32)
+        raise ConfigError(f"unknown loss_agg {loss_agg!r}: use rollout or token")
 
 
 def chunk_batch(results: Sequence[EpisodeResult], advantages: Sequence[float]) -> ChunkBatch:
     """Every executed chunk of ``results`` with its rollout's advantage (chunks with no executed row are
     skipped). Needs the executor's records with observations and ``tokens`` / ``logprobs`` info."""
-    obs, toks, lps, masks, advs = [], [], [], [], []
+    obs, toks, lps, masks, advs, rows = [], [], [], [], [], []
     for res, a in zip(results, advantages):
+        n_rows = int(sum(int(rec.executed_mask.sum()) for rec in res.chunks))
         for rec in res.chunks:
             mask = rec.executed_mask
             if not mask.any():
@@ -228,6 +248,7 @@ def chunk_batch(results: Sequence[EpisodeResult], advantages: Sequence[float]) -
             lps.append(np.asarray(rec.info["logprobs"], dtype=np.float32))
             masks.append(mask)
             advs.append(float(a))
+            rows.append(n_rows)
     if not obs:
         return ChunkBatch(
             [],
@@ -235,8 +256,16 @@ def chunk_batch(results: Sequence[EpisodeResult], advantages: Sequence[float]) -
             np.zeros((0, 0, 0), np.float32),
             np.zeros((0, 0), bool),
             np.zeros((0,), np.float32),
+            np.zeros((0,), np.int64),
         )
-    return ChunkBatch(obs, np.stack(toks), np.stack(lps), np.stack(masks), np.asarray(advs, np.float32))
+    return ChunkBatch(
+        obs,
+        np.stack(toks),
+        np.stack(lps),
+        np.stack(masks),
+        np.asarray(advs, np.float32),
+        np.asarray(rows, np.int64),
+    )
 
 
 # ----------------------------------------------------------------------------------------------------
@@ -429,6 +458,7 @@ class GRPOTrainer:
                 tok = torch.from_numpy(batch.tokens[idx]).to(device)
                 parts.append(self.ref.log_probs(obs_batch(idx), tok, cfg.temperature))
         ref_lp = torch.cat(parts)
+        weights = torch.from_numpy(batch.weights(cfg.loss_agg))
         gen = torch.Generator().manual_seed(mix_seed(cfg.seed, iteration, 3))
         count = 0
         for _epoch in range(cfg.epochs):
@@ -446,6 +476,7 @@ class GRPOTrainer:
                     cfg.clip_high,
                     cfg.kl_coef,
                     ref_lp[torch.from_numpy(idx)],
+                    weights[torch.from_numpy(idx)].to(device),
                 )
                 if not torch.isfinite(loss):
                     raise VLAError(f"GRPO loss became {float(loss)} at iteration {iteration}: lower lr")
@@ -493,7 +524,7 @@ class GRPOTrainer:
         print(
             f"grpo: {self.source} on {cfg.task.name}, iterations {start}->{cfg.iterations}, "
             f"{cfg.groups} groups x {cfg.group_size} rollouts (budget {cfg.budget} groups), "
-            f"T={cfg.temperature}, "
+            f"T={cfg.temperature}, loss_agg={cfg.loss_agg}, "
             f"{cfg.workers} worker(s) -> {self.out}"
         )
         rows: list[dict[str, Any]] = []
