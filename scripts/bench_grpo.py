@@ -58,7 +58,11 @@ def run(cmd: list[str], limit_s: float | None = None) -> tuple[int, float]:
     return proc.returncode, time.perf_counter() - t0
 
 
-def evaluate(ckpt: Path, out: Path, args: argparse.Namespace) -> dict:
+def evaluate(ckpt: Path, out: Path, args: argparse.Namespace, reuse: Path | None = None) -> dict:
+    """Greedy ``vla eval`` of ``ckpt`` into ``out``; with ``reuse``, read that finished eval of the same
+    checkpoint, seeds and episodes instead (checked against its config)."""
+    if reuse is not None:
+        return _read_eval(ckpt, reuse, args)
     cmd = [
         *VLA,
         "eval",
@@ -74,7 +78,23 @@ def evaluate(ckpt: Path, out: Path, args: argparse.Namespace) -> dict:
     rc, _ = run(cmd)
     if rc != 0:
         raise SystemExit(f"eval of {ckpt} failed (exit {rc})")
-    m = json.loads((out / "metrics.json").read_text())
+    return _summary(ckpt, json.loads((out / "metrics.json").read_text()), args, " ".join(cmd))
+
+
+def _read_eval(ckpt: Path, done: Path, args: argparse.Namespace) -> dict:
+    m = json.loads((done / "metrics.json").read_text())
+    cfg = m.get("config", {})
+    want = {"seed": args.eval_seed, "episodes": args.episodes}
+    got = {k: cfg.get(k) for k in want}
+    if got != want or Path(ROOT, str(cfg.get("checkpoint"))).resolve() != Path(ROOT, ckpt).resolve():
+        raise SystemExit(
+            f"--baseline-eval {done} evaluated {cfg.get('checkpoint')} with {got}, not {ckpt} with {want}"
+        )
+    console.print(f"[bold]baseline: reusing {done / 'metrics.json'}")
+    return _summary(ckpt, m, args, f"(reused {done})")
+
+
+def _summary(ckpt: Path, m: dict, args: argparse.Namespace, command: str) -> dict:
     t = m["tasks"][args.task] if args.task in m["tasks"] else m["overall"]
     return {
         "checkpoint": str(ckpt),
@@ -82,7 +102,7 @@ def evaluate(ckpt: Path, out: Path, args: argparse.Namespace) -> dict:
         "successes": t["successes"],
         "success_rate": t["success_rate"],
         "ci95": t.get("ci95"),
-        "command": " ".join(cmd),
+        "command": command,
     }
 
 
@@ -135,6 +155,9 @@ def main() -> None:
     ap.add_argument("--eval-every", type=int, default=0, help="also eval every K-th iteration (0: last only)")
     ap.add_argument("--set", action="append", default=[], help="extra override for grpo and eval")
     ap.add_argument("--grpo-set", action="append", default=[], help="extra override for grpo only")
+    ap.add_argument(
+        "--baseline-eval", type=Path, default=None, help="a finished eval dir of --checkpoint to reuse"
+    )
     args = ap.parse_args()
 
     out = (ROOT / args.out).resolve() if not Path(args.out).is_absolute() else Path(args.out)
@@ -142,7 +165,7 @@ def main() -> None:
     run_dir = out / "grpo_run"
 
     console.rule("1. baseline: greedy eval of the BC checkpoint")
-    base = evaluate(Path(args.checkpoint), out / "eval_bc", args)
+    base = evaluate(Path(args.checkpoint), out / "eval_bc", args, reuse=args.baseline_eval)
     if not 0.2 <= base["success_rate"] <= 0.8:
         console.print(f"[yellow]baseline success {base['success_rate']:.2f} is outside [0.2, 0.8]")
 
