@@ -15,6 +15,15 @@ stages:
       seed: 100000
       workers: 2
       sim.image_size: 64
+      quantize: int8
+      out: ${root}/int8
+  - eval:
+      checkpoint: data/experiments/grpo_dart_cup/tiny_tokens
+      task: pick_red_cup
+      episodes: 100
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
       executor: receding
       executor.replan_interval: 1
       out: ${root}/receding_r1
@@ -48,15 +57,6 @@ stages:
       executor: ensemble
       executor.m: 0.1
       out: ${root}/ensemble_m0.1
-  - eval:
-      checkpoint: data/experiments/grpo_dart_cup/tiny_tokens
-      task: pick_red_cup
-      episodes: 100
-      seed: 100000
-      workers: 2
-      sim.image_size: 64
-      quantize: int8
-      out: ${root}/int8
   - eval:
       checkpoint: data/experiments/grpo_dart_cup/tiny_tokens
       task: pick_red_cup
