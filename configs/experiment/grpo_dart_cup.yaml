@@ -7,6 +7,9 @@
 #   vla pipeline experiment=grpo_dart_cup
 # Tokens are sampled at temperature 0.5: at T=1 the per-(step, DOF) independent samples of the earlier
 # 120-demo start jittered the hand enough that 1 of 64 iteration-1 rollouts succeeded.
+# Measured (session 4): BC 42/100; GRPO with loss_agg=rollout, 36 iterations in 55 min, 53/100 (55/100 at
+# iteration 30); with loss_agg=token 3/100 after 15 iterations. The measurement with its time limit and
+# the greedy evals every 10 iterations is scripts/bench_grpo.py (the note of issue 6 has the command).
 name: grpo_dart_cup
 root: data/experiments/grpo_dart_cup
 stages:
@@ -38,6 +41,7 @@ stages:
       groups: 8
       group_size: 8
       temperature: 0.5
+      loss_agg: rollout
       lr: 5.0e-05
       workers: 2
       sim.image_size: 64
