@@ -5,6 +5,8 @@
 # quantization against fp32; the held-out paraphrases (never seen in training) with its hashed encoder.
 # Needs grpo_dart_cup's BC checkpoint:  vla pipeline experiment=grpo_dart_cup only=[train]
 #   vla pipeline experiment=tokens_cup_ablations          (100 episodes per variant, about 15 min)
+# Measured (session 4): r=10 42/100, r=5 1/100, r=1 0/100, ensemble m=0.01 27/100, m=0.1 37/100,
+# int8 28/100 (p50 3.23 ms against 4.29 fp32), held-out paraphrases 26/100.
 name: tokens_cup_ablations
 root: data/experiments/tokens_cup_ablations
 stages:
