@@ -58,11 +58,8 @@ def run(cmd: list[str], limit_s: float | None = None) -> tuple[int, float]:
     return proc.returncode, time.perf_counter() - t0
 
 
-def evaluate(ckpt: Path, out: Path, args: argparse.Namespace, reuse: Path | None = None) -> dict:
-    """Greedy ``vla eval`` of ``ckpt`` into ``out``; with ``reuse``, read that finished eval of the same
-    checkpoint, seeds and episodes instead (checked against its config)."""
-    if reuse is not None:
-        return _read_eval(ckpt, reuse, args)
+def evaluate(ckpt: Path, out: Path, args: argparse.Namespace) -> dict:
+    """Greedy ``vla eval`` of ``ckpt`` into ``out``."""
     cmd = [
         *VLA,
         "eval",
@@ -81,7 +78,9 @@ def evaluate(ckpt: Path, out: Path, args: argparse.Namespace, reuse: Path | None
     return _summary(ckpt, json.loads((out / "metrics.json").read_text()), args, " ".join(cmd))
 
 
-def _read_eval(ckpt: Path, done: Path, args: argparse.Namespace) -> dict:
+def read_eval(ckpt: Path, done: Path, args: argparse.Namespace) -> dict:
+    """The finished eval in ``done`` of the same checkpoint, seeds and episodes (checked against its
+    config), summarized as ``evaluate`` does."""
     m = json.loads((done / "metrics.json").read_text())
     cfg = m.get("config", {})
     want = {"seed": args.eval_seed, "episodes": args.episodes}
@@ -165,7 +164,11 @@ def main() -> None:
     run_dir = out / "grpo_run"
 
     console.rule("1. baseline: greedy eval of the BC checkpoint")
-    base = evaluate(Path(args.checkpoint), out / "eval_bc", args, reuse=args.baseline_eval)
+    ckpt = Path(args.checkpoint)
+    if args.baseline_eval is not None:
+        base = read_eval(ckpt, args.baseline_eval, args)
+    else:
+        base = evaluate(ckpt, out / "eval_bc", args)
     if not 0.2 <= base["success_rate"] <= 0.8:
         console.print(f"[yellow]baseline success {base['success_rate']:.2f} is outside [0.2, 0.8]")
 

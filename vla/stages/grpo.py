@@ -6,9 +6,9 @@ initial states (env seeds ``vla.train.grpo.group_seed(S, iteration, q)``, all >=
 eval's default seeds 100000 + i and collect's 0 + i) and n token-sampled rollouts from each (at
 ``temperature``); reward = success (0/1); advantage = (R - group mean) / (group std + eps); groups with
 equal rewards are dropped and resampled (at most ``group_budget`` groups an iteration); ``epochs``
-passes of the asymmetric clipped objective (``clip_low`` / ``clip_high``, default 0.2 / 0.28) with an
-optional ``kl_coef`` KL penalty to the frozen initial policy, averaged per rollout (``loss_agg=rollout``,
-the default) or over all tokens (``loss_agg=token``).
+passes of the asymmetric clipped objective (``clip_low`` / ``clip_high``, default 0.2 / 0.28), its
+tokens averaged per rollout (``loss_agg=rollout``, the default) or all together (``loss_agg=token``), with
+an optional ``kl_coef`` KL penalty to the frozen initial policy.
 
 Outputs in ``out``: ``checkpoints/<iteration:06d>/`` + ``checkpoints/last`` (the ``vla train`` layout;
 ``vla eval checkpoint=<out>`` loads the newest), ``metrics.jsonl`` (a line per iteration: iteration,

@@ -228,7 +228,9 @@ class ChunkBatch:
             return np.ones(len(self), np.float32)
         if loss_agg == "rollout":
             return (1.0 / np.maximum(self.rollout_rows, 1)).astype(np.float32)
-        raise ConfigError(f"unknown loss_agg {loss_agg!r}: use rollout or token")
+        from vla.stages.grpo import LOSS_AGGS
+
+        raise ConfigError(f"unknown loss_agg {loss_agg!r}: use one of {', '.join(LOSS_AGGS)}")
 
 
 def chunk_batch(results: Sequence[EpisodeResult], advantages: Sequence[float]) -> ChunkBatch:
