@@ -11,7 +11,13 @@ Steps (each a real CLI run, so the numbers are what a user gets):
    wants this baseline between 20% and 80% (a warning otherwise).
 2. ``vla grpo`` from it for at most ``--iterations`` iterations and at most ``--minutes`` of wall time (the
    run is stopped with SIGINT at the limit; the last completed iteration's checkpoint stands).
-3. ``vla eval`` (same seeds, greedy) of every ``--eval-every``-th iteration's checkpoint and the last one.
+3. ``vla eval`` (same seeds, greedy) of every ``--eval-every``-th iteration's checkpoint and the last one
+   (an eval already finished in ``<out>`` for the same checkpoint and seeds is reused).
+
+``--resume`` continues the GRPO run of an earlier call into the same ``--out`` (``vla grpo resume=true``:
+its optimizer, RNG and last checkpoint) with ``--minutes`` as the budget of all segments together: the
+earlier segments' wall time, read from ``<out>/summary.json``, is subtracted from the limit, and the
+summary reports the total and each segment.
 
 Writes ``<out>/summary.json`` (baseline and final success with Wilson 95% CIs, the gain in points, GRPO
 wall time, commands), ``<out>/report.md`` and ``<out>/success_per_iteration.png`` (the sampled rollouts'
@@ -82,15 +88,32 @@ def read_eval(ckpt: Path, done: Path, args: argparse.Namespace) -> dict:
     """The finished eval in ``done`` of the same checkpoint, seeds and episodes (checked against its
     config), summarized as ``evaluate`` does."""
     m = json.loads((done / "metrics.json").read_text())
-    cfg = m.get("config", {})
-    want = {"seed": args.eval_seed, "episodes": args.episodes}
-    got = {k: cfg.get(k) for k in want}
-    if got != want or Path(ROOT, str(cfg.get("checkpoint"))).resolve() != Path(ROOT, ckpt).resolve():
+    if not _same_eval(m, ckpt, args):
+        cfg = m.get("config", {})
         raise SystemExit(
-            f"--baseline-eval {done} evaluated {cfg.get('checkpoint')} with {got}, not {ckpt} with {want}"
+            f"--baseline-eval {done} evaluated {cfg.get('checkpoint')} with seed={cfg.get('seed')} "
+            f"episodes={cfg.get('episodes')}, not {ckpt} with seed={args.eval_seed} episodes={args.episodes}"
         )
-    console.print(f"[bold]baseline: reusing {done / 'metrics.json'}")
+    console.print(f"[bold]reusing {done / 'metrics.json'}")
     return _summary(ckpt, m, args, f"(reused {done})")
+
+
+def _same_eval(m: dict, ckpt: Path, args: argparse.Namespace) -> bool:
+    """Whether eval metrics ``m`` are of ``ckpt`` on this run's seeds and episode count."""
+    cfg = m.get("config", {})
+    return (
+        cfg.get("seed") == args.eval_seed
+        and cfg.get("episodes") == args.episodes
+        and Path(ROOT, str(cfg.get("checkpoint"))).resolve() == Path(ROOT, ckpt).resolve()
+    )
+
+
+def eval_once(ckpt: Path, out: Path, args: argparse.Namespace) -> dict:
+    """``read_eval`` when ``out`` already holds this checkpoint's eval on these seeds, else ``evaluate``."""
+    done = out / "metrics.json"
+    if done.exists() and _same_eval(json.loads(done.read_text()), ckpt, args):
+        return read_eval(ckpt, out, args)
+    return evaluate(ckpt, out, args)
 
 
 def _summary(ckpt: Path, m: dict, args: argparse.Namespace, command: str) -> dict:
@@ -157,11 +180,31 @@ def main() -> None:
     ap.add_argument(
         "--baseline-eval", type=Path, default=None, help="a finished eval dir of --checkpoint to reuse"
     )
+    ap.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the GRPO run in --out; --minutes then bounds all its segments together",
+    )
     args = ap.parse_args()
 
     out = (ROOT / args.out).resolve() if not Path(args.out).is_absolute() else Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     run_dir = out / "grpo_run"
+    segments: list[float] = []
+    commands: list[str] = []
+    earlier_evals: dict[int, dict] = {}
+    if args.resume:
+        prev = out / "summary.json"
+        if not prev.exists():
+            raise SystemExit(f"--resume: {prev} does not exist; run once without --resume first")
+        old = json.loads(prev.read_text())
+        segments = [float(x) for x in old.get("grpo_segments_seconds", [old["grpo_seconds"]])]
+        commands = list(old.get("grpo_commands", [old["grpo_command"]]))
+        earlier_evals = {int(k): v for k, v in old.get("evals", {}).items()}
+    limit_s = 60.0 * args.minutes - sum(segments)
+    if limit_s <= 0:
+        used = sum(segments) / 60
+        raise SystemExit(f"--resume: earlier segments used {used:.1f} of {args.minutes} minutes")
 
     console.rule("1. baseline: greedy eval of the BC checkpoint")
     ckpt = Path(args.checkpoint)
@@ -186,11 +229,14 @@ def main() -> None:
         f"lr={args.lr}",
         f"seed={args.seed}",
         f"workers={args.workers}",
-        "overwrite=true",
+        "resume=true" if args.resume else "overwrite=true",
         *args.set,
         *args.grpo_set,
     ]
-    rc, grpo_s = run(grpo_cmd, limit_s=60.0 * args.minutes)
+    rc, seg_s = run(grpo_cmd, limit_s=limit_s)
+    segments.append(seg_s)
+    commands.append(" ".join(grpo_cmd))
+    grpo_s = sum(segments)
     metrics = run_dir / "metrics.jsonl"
     rows = [json.loads(x) for x in metrics.read_text().splitlines()] if metrics.exists() else []
     if not rows:
@@ -205,7 +251,9 @@ def main() -> None:
     for it in sorted(wanted):
         ck = run_dir / "checkpoints" / f"{it:06d}"
         if ck.exists():
-            evals[it] = evaluate(ck, out / f"eval_it{it:03d}", args)
+            evals[it] = eval_once(ck, out / f"eval_it{it:03d}", args)
+    for it, e in earlier_evals.items():
+        evals.setdefault(it, e)
     final = evals[last_it]
     gain = 100.0 * (final["success_rate"] - base["success_rate"])
     summary = {
@@ -215,8 +263,10 @@ def main() -> None:
         "gain_points": gain,
         "iterations_done": last_it,
         "grpo_seconds": grpo_s,
+        "grpo_segments_seconds": segments,
         "grpo_exit": rc,
-        "grpo_command": " ".join(grpo_cmd),
+        "grpo_command": commands[-1],
+        "grpo_commands": commands,
         "evals": {str(k): v for k, v in evals.items()},
         "eval_seeds": f"{args.eval_seed}..{args.eval_seed + args.episodes - 1} (GRPO's are >= 1000000)",
     }
@@ -227,14 +277,16 @@ def main() -> None:
         "",
         f"- baseline (BC, greedy): {base['successes']}/{base['episodes']} = {base['success_rate']:.2f} "
         f"CI95 {base['ci95']}",
-        f"- after {last_it} GRPO iterations ({grpo_s / 60:.1f} min): "
+        f"- after {last_it} GRPO iterations ({grpo_s / 60:.1f} min"
+        + (f" in {len(segments)} segments" if len(segments) > 1 else "")
+        + "): "
         f"{final['successes']}/{final['episodes']} = "
         f"{final['success_rate']:.2f} CI95 {final['ci95']}",
         f"- gain: {gain:+.1f} points",
         "",
         "![success per iteration](success_per_iteration.png)",
         "",
-        f"`{summary['grpo_command']}`",
+        *(f"`{c}`" for c in commands),
     ]
     (out / "report.md").write_text("\n".join(lines) + "\n")
 
