@@ -51,11 +51,21 @@ def _actions(env, n: int) -> np.ndarray:
     return np.clip(acts, env.joint_low, env.joint_high)
 
 
-def bench_physics(steps: int, core: int | None) -> dict:
+def _robot(collisions: str):
+    from vla.sim.robots import load_robot
+
+    robot = load_robot("g1_fixed")
+    robot.collisions = collisions
+    return robot
+
+
+def bench_physics(steps: int, core: int | None, collisions: str = "model") -> dict:
+    """Physics alone (no cameras); ``collisions``: ``robot.collisions`` (``model``, the default: every
+    contact pair of the menagerie model; ``limbs``: none inside one arm and hand)."""
     from vla.sim.env import G1TableEnv
 
     _pin(core)
-    env = G1TableEnv(SimConfig(cameras=[]))
+    env = G1TableEnv(SimConfig(cameras=[]), _robot(collisions))
     env.reset(0)
     acts = _actions(env, steps)
     for a in acts[:30]:
@@ -104,14 +114,16 @@ def bench_render(variant: str, size: int, frames: int, core: int | None) -> dict
     return out
 
 
-def bench_env(steps: int, size: int, core: int | None, variant: str = "fast") -> dict:
+def bench_env(
+    steps: int, size: int, core: int | None, variant: str = "fast", collisions: str = "model"
+) -> dict:
     """Full env steps with both cameras; breakdown from the renderer's timers and a physics-only run."""
     import mujoco
 
     from vla.sim.env import G1TableEnv
 
     _pin(core)
-    env = G1TableEnv(_sim(size, variant))
+    env = G1TableEnv(_sim(size, variant), _robot(collisions))
     env.reset(0)
     acts = _actions(env, steps)
     for a in acts[:30]:
@@ -195,6 +207,7 @@ VARIANTS = {
 
 def _markdown(res: dict) -> str:
     p, e1, e2, ef = res["physics"], res["env_1proc"], res["env_2proc"], res["env_1proc_full_meshes"]
+    pm, em = res["physics_collisions_limbs"], res["env_1proc_collisions_limbs"]
     lines = [
         "# Simulation benchmark",
         "",
@@ -207,6 +220,10 @@ def _markdown(res: dict) -> str:
         "|---|---|---|",
         f"| physics only, env steps/s (16 x 1/480 s) | {p['env_steps_per_s_wall']:.0f} "
         f"| {p['env_steps_per_s_cpu']:.0f} |",
+        f"| physics only, `robot.collisions=limbs` (no contacts inside one arm and hand) "
+        f"| {pm['env_steps_per_s_wall']:.0f} | {pm['env_steps_per_s_cpu']:.0f} |",
+        f"| physics ratio limbs / model | {res['ratio_physics_limbs_wall']:.2f} "
+        f"| {res['ratio_physics_limbs_cpu']:.2f} |",
     ]
     for q in VARIANTS:
         r = res[f"render_{q}"]
@@ -218,6 +235,8 @@ def _markdown(res: dict) -> str:
     lines += [
         f"| env steps/s, both cameras, 1 process (1 core) | {e1['env_steps_per_s_wall']:.0f} "
         f"| {e1['env_steps_per_s_cpu']:.0f} |",
+        f"| env steps/s, both cameras, 1 process, `robot.collisions=limbs` "
+        f"| {em['env_steps_per_s_wall']:.0f} | {em['env_steps_per_s_cpu']:.0f} |",
         f"| env steps/s, both cameras, 2 processes total | {e2['total_steps_per_s_wall']:.0f} "
         f"| {e2['total_steps_per_s_cpu']:.0f} |",
         f"| 2-process / 1-process ratio | {res['ratio_2proc_wall']:.2f} | {res['ratio_2proc_cpu']:.2f} |",
@@ -286,8 +305,10 @@ def main(argv: list[str] | None = None) -> int:
     }
     cores = _cores()  # before any pinning: the single-process runs pin this process to cores[0]
     with Progress() as progress:
-        job = progress.add_task("benchmarking", total=7)
+        job = progress.add_task("benchmarking", total=9)
         res["physics"] = bench_physics(args.steps, cores[0])
+        progress.advance(job)
+        res["physics_collisions_limbs"] = bench_physics(args.steps, cores[0], "limbs")
         progress.advance(job)
         res["render_fast"] = bench_render("fast", args.size, args.frames, cores[0])
         progress.advance(job)
@@ -298,6 +319,8 @@ def main(argv: list[str] | None = None) -> int:
         res["render_full"] = bench_render("full", args.size, max(1, args.full_frames), cores[0])
         progress.advance(job)
         res["env_1proc"] = bench_env(args.steps, args.size, cores[0])
+        progress.advance(job)
+        res["env_1proc_collisions_limbs"] = bench_env(args.steps, args.size, cores[0], collisions="limbs")
         progress.advance(job)
         res["env_2proc"] = bench_two_processes(args.steps, args.size, cores)
         progress.advance(job)
@@ -311,6 +334,10 @@ def main(argv: list[str] | None = None) -> int:
     res["ratio_2proc_cpu"] = (
         res["env_2proc"]["total_steps_per_s_cpu"] / res["env_1proc"]["env_steps_per_s_cpu"]
     )
+    for k in ("wall", "cpu"):
+        res[f"ratio_physics_limbs_{k}"] = (
+            res["physics_collisions_limbs"][f"env_steps_per_s_{k}"] / res["physics"][f"env_steps_per_s_{k}"]
+        )
     res["machine"]["loadavg_end"] = [round(v, 2) for v in os.getloadavg()]
     _atomic_write(out, json.dumps(res, indent=2) + "\n")
     _atomic_write(md, _markdown(res))
@@ -323,6 +350,11 @@ def main(argv: list[str] | None = None) -> int:
         "physics env steps/s",
         f"{res['physics']['env_steps_per_s_wall']:.0f}",
         f"{res['physics']['env_steps_per_s_cpu']:.0f}",
+    )
+    table.add_row(
+        "physics env steps/s, collisions=limbs",
+        f"{res['physics_collisions_limbs']['env_steps_per_s_wall']:.0f}",
+        f"{res['physics_collisions_limbs']['env_steps_per_s_cpu']:.0f}",
     )
     for q in VARIANTS:
         for cam in ("head", "wrist"):

@@ -88,6 +88,8 @@ def test_bad_configs_raise_config_error_with_one_line():
         ConditionConfig(hue_offset_deg=[10.0, -10.0])
     with pytest.raises(ConfigError, match="unknown robot"):
         load_robot("g2")
+    with pytest.raises(ConfigError, match="robot.collisions must be one of"):
+        RobotConfig(collisions="none")
     with pytest.raises(ConfigError):  # unknown key
         from_dict(SimConfig, {"image_sise": 64}, "sim")
     with pytest.raises(ConfigError):  # wrong type
@@ -505,6 +507,57 @@ def test_fast_quality_decimates_visuals_only(phys_env):
 
     assert collision_faces(fast) == collision_faces(full)
     assert fast.vis.quality.shadowsize == 0 and full.vis.quality.shadowsize > 0
+
+
+def _limb_pairs(m) -> set[tuple[str, str]]:
+    """Limb pairs (by body-name class) whose geoms MuJoCo's contype/conaffinity rule lets collide."""
+
+    def limb(g):
+        b = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, m.geom_bodyid[g])
+        for side in ("left", "right"):
+            if b.startswith((f"{side}_shoulder", f"{side}_elbow", f"{side}_wrist", f"{side}_hand")):
+                return f"{side}_arm"
+        if b.startswith(("left_hip", "right_hip", "left_knee", "right_knee", "left_ankle", "right_ankle")):
+            return "legs"
+        return "body" if b in ("pelvis", "torso_link") else "world"
+
+    geoms = [g for g in range(m.ngeom) if m.geom_contype[g] or m.geom_conaffinity[g]]
+    pairs = set()
+    for i, a in enumerate(geoms):
+        for b in geoms[i + 1 :]:
+            if (m.geom_contype[a] & m.geom_conaffinity[b]) or (m.geom_contype[b] & m.geom_conaffinity[a]):
+                if m.geom_bodyid[a] != m.geom_bodyid[b]:
+                    pairs.add(tuple(sorted((limb(a), limb(b)))))
+    return pairs
+
+
+def test_limb_collision_masks_drop_only_contacts_inside_one_limb(phys_env):
+    """``collisions=limbs``: the world touches everything, each arm touches the world, torso, legs and
+    the other arm but not itself; ``model`` (the default) keeps every pair. The expert's IK collision
+    limits see the same geom pairs in both modes."""
+    from vla.expert.ik import HandIK
+    from vla.sim.scene import build_model
+
+    full = phys_env.model
+    limbs_model, _ = build_model(SimConfig(cameras=[]), RobotConfig(collisions="limbs"))
+    limbs = _limb_pairs(limbs_model)
+    assert limbs == {
+        ("world", "world"), ("body", "world"), ("legs", "world"), ("left_arm", "world"),
+        ("right_arm", "world"), ("body", "left_arm"), ("body", "right_arm"), ("left_arm", "legs"),
+        ("legs", "right_arm"), ("left_arm", "right_arm"),
+    }  # fmt: skip
+    assert {("left_arm", "left_arm"), ("right_arm", "right_arm"), ("body", "legs")} <= _limb_pairs(full)
+    # the same colliding geoms, and the same pairs in every IK limit
+    assert [bool(c) for c in full.geom_contype] == [bool(c) for c in limbs_model.geom_contype]
+    ik_full, ik_limbs = HandIK(full), HandIK(limbs_model)
+    for ik in (ik_full, ik_limbs):
+        ik.set_obstacles(["box", "bottle"])
+    pairs = [
+        [sorted(lim.geom_id_pairs) for lim in ik.collision_limits]
+        + [sorted(getattr(lim, "geom_id_pairs", [])) for ls in ik._runtime_limits.values() for lim in ls]
+        for ik in (ik_full, ik_limbs)
+    ]
+    assert pairs[0] == pairs[1] and sum(len(p) for p in pairs[0]) > 0
 
 
 def test_free_pelvis_robot_stands_with_the_same_action_space():

@@ -8,4 +8,5 @@ leg_posture: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
 home_posture: []  # [] = vla.sim.robots.DEFAULT_HOME_POSTURE
 hand_capsule_collision: false
 exclude_elbow_wrist: true
+collisions: model  # limbs: no contacts inside one arm and hand (RobotConfig.collisions)
 balance: none

@@ -11,6 +11,7 @@ leg_posture: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
 home_posture: []  # [] = vla.sim.robots.DEFAULT_HOME_POSTURE
 hand_capsule_collision: false
 exclude_elbow_wrist: true
+collisions: model  # limbs: no contacts inside one arm and hand (RobotConfig.collisions)
 balance: wholebody
 fall_height: 0.55
 fall_tilt_deg: 45.0

@@ -29,6 +29,7 @@ TASK_KINDS = ("pick", "move", "multi")
 OBJECT_NAMES = ("cup", "box", "bottle")
 DIRECTIONS = ("left", "right")
 BALANCE_LAYERS = ("none", "wholebody")  # wholebody: vla.sim.balance.WholeBodyBalance (free pelvis)
+COLLISION_MODES = ("model", "limbs")  # see RobotConfig.collisions and vla.sim.scene.collision_masks
 
 
 def configs_dir() -> Path:
@@ -135,7 +136,17 @@ class RobotConfig:
     held by the leg actuators). home_posture: the 31 upper-body joint positions at reset (rad, order
     ``vla.sim.robots.UPPER_BODY_JOINTS``). hand_capsule_collision: keep the 5 cm capsules around the
     hands (FACTS: the right one pushes objects away; off by default). exclude_elbow_wrist: exclude
-    contacts between each elbow capsule and its wrist links (they overlap). balance: the layer that turns
+    contacts between each elbow capsule and its wrist links (they overlap). collisions: which contact
+    pairs the physics checks (``COLLISION_MODES``): ``model`` keeps every pair the menagerie model
+    allows (any two robot links that are not parent and child); ``limbs`` gives each limb a contact
+    bitmask so that the world (floor, table, objects) collides with everything and each arm (shoulder to
+    fingertips) collides with the world, the torso and pelvis, the legs and the other arm, but never with
+    its own links (the overlapping wrist meshes and the finger links' hulls were checked, and often in
+    contact, at every substep); torso, pelvis and legs collide with the world and the arms only. The
+    expert's collision limits (hand and forearm vs table, right arm vs torso and pelvis, hand vs other
+    objects) all pass these masks. ``limbs`` makes physics alone about 1.15x faster (scripts/bench_sim.py)
+    but changes contacts, so it is opt-in: the recorded datasets and measured policies use ``model``.
+    balance: the layer that turns
     upper-body targets into all actuator targets (``none``: legs hold ``leg_posture``). fall_height (m) /
     fall_tilt_deg: a free pelvis below this height or tilted more than this counts as a fall.
     """
@@ -148,6 +159,7 @@ class RobotConfig:
     home_posture: list[float] = field(default_factory=list)
     hand_capsule_collision: bool = False
     exclude_elbow_wrist: bool = True
+    collisions: str = "model"
     balance: str = "none"
     fall_height: float = 0.55
     fall_tilt_deg: float = 45.0
@@ -165,6 +177,10 @@ class RobotConfig:
         _check(
             len(self.home_posture) in (0, 31),
             f"robot.home_posture needs 31 values (or [] for the default), got {len(self.home_posture)}",
+        )
+        _check(
+            self.collisions in COLLISION_MODES,
+            f"robot.collisions must be one of {list(COLLISION_MODES)}, got {self.collisions!r}",
         )
         _check(
             self.balance in BALANCE_LAYERS,

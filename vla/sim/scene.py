@@ -48,6 +48,18 @@ WRIST_CAMERA_TARGET = (0.15, 0.04, 0.0)
 WRIST_CAMERA_UP = (0.0, 0.0, 1.0)
 
 _LEG_BODIES_PREFIX = ("left_hip", "right_hip", "left_knee", "right_knee", "left_ankle", "right_ankle")
+_ARM_ROOTS = {"left": "left_shoulder_pitch_link", "right": "right_shoulder_pitch_link"}
+
+# Contact bitmasks of ``robot.collisions=limbs``: two geoms touch when (contype1 & conaffinity2) or
+# (contype2 & conaffinity1) is non-zero (MuJoCo's rule).
+MASK_WORLD, MASK_BODY, MASK_LEGS, MASK_LEFT_ARM, MASK_RIGHT_ARM = 1, 2, 4, 8, 16
+LIMB_MASKS: dict[str, tuple[int, int]] = {  # limb: (contype, conaffinity)
+    "world": (MASK_WORLD, MASK_WORLD | MASK_BODY | MASK_LEGS | MASK_LEFT_ARM | MASK_RIGHT_ARM),
+    "body": (MASK_BODY, MASK_WORLD | MASK_LEFT_ARM | MASK_RIGHT_ARM),
+    "legs": (MASK_LEGS, MASK_WORLD | MASK_LEFT_ARM | MASK_RIGHT_ARM),
+    "left_arm": (MASK_LEFT_ARM, MASK_WORLD | MASK_BODY | MASK_LEGS | MASK_RIGHT_ARM),
+    "right_arm": (MASK_RIGHT_ARM, MASK_WORLD | MASK_BODY | MASK_LEGS | MASK_LEFT_ARM),
+}
 _RIGHT_ARM_BODIES_ROOT = "right_elbow_link"
 
 
@@ -111,6 +123,31 @@ def _edit_robot(spec, robot: RobotConfig) -> None:
     # the menagerie's own light is replaced by this scene's lights
     for light in list(spec.lights):
         spec.delete(light)
+
+
+def _limb_of(spec) -> dict[str, str]:
+    """Body name -> limb (``LIMB_MASKS`` key) for every body of the robot; the rest is ``world``."""
+    limb = {b.name: "body" for b in _descendants(spec.body(PELVIS_BODY))}
+    for name in limb:
+        if name.startswith(_LEG_BODIES_PREFIX):
+            limb[name] = "legs"
+    for side, root in _ARM_ROOTS.items():
+        for b in _descendants(spec.body(root)):
+            limb[b.name] = f"{side}_arm"
+    return limb
+
+
+def collision_masks(spec, robot: RobotConfig) -> None:
+    """Apply ``robot.collisions``: with ``limbs``, give every colliding geom its limb's bitmask
+    (``LIMB_MASKS``); geoms that collide with nothing stay that way. ``model`` changes nothing."""
+    if robot.collisions == "model":
+        return
+    limb = _limb_of(spec)
+    for body in spec.bodies:
+        for g in body.geoms:
+            if g.contype == 0 and g.conaffinity == 0:
+                continue
+            g.contype, g.conaffinity = LIMB_MASKS[limb.get(body.name, "world")]
 
 
 def _assign_visual_groups(spec) -> None:
@@ -295,6 +332,7 @@ def build_spec(sim: SimConfig, robot: RobotConfig):
     if sim.render_quality == "fast" and sim.decimate_ratio < 1.0:
         _decimate_visuals(spec, sim)
     _add_world(spec, sim)
+    collision_masks(spec, robot)
     _add_cameras(spec, sim)
     _visual_settings(spec, sim)
     return spec
