@@ -41,10 +41,11 @@ def compose(overrides: list[str]):
         return to_object(hydra_compose("collect", overrides))
 
 
-def collect_once(work: Path, episodes: int, size: int, workers: int) -> dict:
+def collect_once(work: Path, episodes: int, size: int, workers: int, extra: tuple[str, ...] = ()) -> dict:
+    """One collect run into a scratch directory; ``extra``: further collect overrides."""
     from vla.stages import collect
 
-    out = work / f"w{workers}"
+    out = work / (f"w{workers}" + "".join(f"_{i}" for i, _ in enumerate(extra)))
     cfg = compose(
         [
             f"episodes={episodes}",
@@ -53,6 +54,7 @@ def collect_once(work: Path, episodes: int, size: int, workers: int) -> dict:
             f"out={out}",
             "task=all",
             "seed=0",
+            *extra,
         ]
     )
     report = collect.run(cfg)
@@ -60,7 +62,9 @@ def collect_once(work: Path, episodes: int, size: int, workers: int) -> dict:
     s = report["time_split"]
     return {
         "workers": workers,
+        "overrides": list(extra),
         "episodes": n,
+        "successes": sum(t["successes"] for t in report["tasks"].values()) if "tasks" in report else None,
         "wall_s": report["wall_seconds"],
         "episodes_per_min": report["episodes_per_min"],
         "steps_per_s": report["steps_per_second"],
@@ -114,11 +118,19 @@ def main() -> int:
     ap.add_argument("--workers", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--out", type=Path, default=ROOT / "bench" / "collect.json")
     ap.add_argument("--keep", action="store_true", help="keep the scratch episode directories")
+    ap.add_argument(
+        "--also",
+        action="append",
+        default=[],
+        help="one more run with the last worker count and this collect override (side-by-side baseline), "
+        "e.g. --also robot.collisions=model",
+    )
     args = ap.parse_args()
 
     work = Path(tempfile.mkdtemp(prefix="vla_bench_collect_"))
     try:
         runs = [collect_once(work, args.episodes, args.size, w) for w in args.workers]
+        runs += [collect_once(work, args.episodes, args.size, args.workers[-1], (o,)) for o in args.also]
         split = physics_render_split(Path(runs[0]["out"]) / "episode_000000.hdf5", args.size)
     finally:
         if not args.keep:
@@ -151,13 +163,15 @@ def main() -> int:
         f"# vla collect throughput ({args.episodes} episodes, task=all, "
         f"2 cameras at {args.size}x{args.size})",
         "",
-        "| workers | episodes/min | scaling | sim s/ep | IK s/ep | planning s/ep | write s/ep | CPU s/ep |",
-        "|---|---|---|---|---|---|---|---|",
+        "| workers | episodes/min | scaling | successes | sim s/ep | IK s/ep | planning s/ep | write s/ep "
+        "| CPU s/ep |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for r in runs:
         p = r["per_episode_s"]
+        label = f"{r['workers']}" + "".join(f", `{o}`" for o in r["overrides"])
         md.append(
-            f"| {r['workers']} | {r['episodes_per_min']:.1f} | {r['scaling_vs_first']:.2f}x | "
+            f"| {label} | {r['episodes_per_min']:.1f} | {r['scaling_vs_first']:.2f}x | {r['successes']} | "
             f"{p['sim (physics+render)']:.2f} | {p['ik']:.2f} | {p['planning']:.2f} | "
             f"{p['write']:.2f} | {p['cpu']:.2f} |"
         )

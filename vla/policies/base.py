@@ -128,6 +128,9 @@ class VLAPolicy(nn.Module):
 
     name: ClassVar[str] = ""
     has_token_head: bool = False
+    int8_float_modules: tuple[str, ...] = ()
+    """Names of ``nn.Linear`` submodules that int8 quantization keeps in float32
+    (:func:`vla.policies.quantize.quantize_dynamic_int8`)."""
 
     def __init__(self, config: PolicyConfig, normalization: Normalization, features: PolicyFeatures) -> None:
         super().__init__()

@@ -13,8 +13,11 @@ from vla.policies.base import VLAPolicy
 
 def quantize_dynamic_int8(model: VLAPolicy) -> VLAPolicy:
     """A CPU copy of ``model`` with every ``nn.Linear`` replaced by a dynamic int8 one (weights int8,
-    activations quantized per call); convolutions, norms and embeddings stay float32. Inference only."""
+    activations quantized per call), except those named in ``model.int8_float_modules``; convolutions,
+    norms and embeddings stay float32. Inference only."""
     q = copy.deepcopy(model).cpu().eval()
+    keep = set(getattr(model, "int8_float_modules", ()))
+    names = {n for n, m in q.named_modules() if isinstance(m, nn.Linear) and n not in keep}
     engines = torch.backends.quantized.supported_engines
     for engine in ("x86", "fbgemm", "qnnpack"):
         if engine in engines:
@@ -22,7 +25,7 @@ def quantize_dynamic_int8(model: VLAPolicy) -> VLAPolicy:
             break
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        torch.ao.quantization.quantize_dynamic(q, {nn.Linear}, dtype=torch.qint8, inplace=True)
+        torch.ao.quantization.quantize_dynamic(q, names, dtype=torch.qint8, inplace=True)
     for p in q.parameters():
         p.requires_grad_(False)
     q.quantized = "int8"

@@ -79,6 +79,10 @@ class TinyPolicy(TokenHeadMixin, VLAPolicy):
             self.code = nn.Linear(width, k * a * config.token_dim)
             self.slot_embed = nn.Parameter(torch.randn(k * a, config.token_dim) * 0.1)
             self.bins = nn.Linear(config.token_dim, config.n_bins)
+            # int8 stays off the shared 16 -> 256 bin decoder: quantizing it moved the argmax bin of 11% of
+            # the (step, joint) tokens (2% with it in float32) and took pick_red_cup from 42/100 (fp32) to
+            # 28/100; with it in float32, int8 scored 45/100
+            self.int8_float_modules = ("bins",)
         else:
             self.out = nn.Linear(width, k * a)
 
