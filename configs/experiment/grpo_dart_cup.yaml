@@ -8,8 +8,10 @@
 # Tokens are sampled at temperature 0.5: at T=1 the per-(step, DOF) independent samples of the earlier
 # 120-demo start jittered the hand enough that 1 of 64 iteration-1 rollouts succeeded.
 # Measured (session 4): BC 42/100; GRPO with loss_agg=rollout, 36 iterations in 55 min, 53/100 (55/100 at
-# iteration 30); with loss_agg=token 3/100 after 15 iterations. The measurement with its time limit and
-# the greedy evals every 10 iterations is scripts/bench_grpo.py (the note of issue 6 has the command).
+# iteration 30); with loss_agg=token 3/100 after 15 iterations. Session 5 resumed the loss_agg=rollout run
+# to the 90-minute budget (55 iterations): 58/100 at iteration 40, 35/100 at 50, 46/100 at 55. The
+# measurement with its time limit and the greedy evals every 10 iterations is scripts/bench_grpo.py
+# (--resume continues a run; the note of issue 6 has the commands).
 name: grpo_dart_cup
 root: data/experiments/grpo_dart_cup
 stages:
