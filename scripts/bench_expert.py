@@ -30,6 +30,21 @@ setup()
 ALL_TASKS = ["pick_red_cup", "pick_blue_box", "pick_green_bottle", "move_cup_left", "move_box_right"]
 
 
+def expert_config(pairs: list[str]):
+    """An ``ExpertConfig`` from ``KEY=VALUE`` strings (dotted keys for nested fields such as ``ik.*``),
+    validated like the collect stage's ``expert`` group."""
+    from omegaconf import OmegaConf
+
+    from vla.errors import ConfigError
+    from vla.expert.policy import ExpertConfig
+    from vla.sim.config import from_dict
+
+    bad = [x for x in pairs if "=" not in x]
+    if bad:
+        raise ConfigError(f"--expert {bad[0]!r}: expected KEY=VALUE, e.g. hover_clearance=0.1")
+    return from_dict(ExpertConfig, OmegaConf.to_container(OmegaConf.from_dotlist(pairs)), "expert")
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--tasks", nargs="+", default=ALL_TASKS)
@@ -40,6 +55,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--out", type=Path, default=None, help="write the per-episode rows and summary as JSON")
     p.add_argument("--no-progress", action="store_true")
+    p.add_argument(
+        "--expert",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="an ExpertConfig field for every episode, as `vla collect expert.KEY=VALUE` sets it",
+    )
     args = p.parse_args(argv)
 
     from rich.console import Console
@@ -63,6 +85,7 @@ def main(argv: list[str] | None = None) -> int:
         tasks = {name: load_task(name) for name in args.tasks}
         conditions = {name: load_condition(name) for name in args.conditions}
         robot = load_robot(args.robot)
+        expert_cfg = expert_config(args.expert)
     except VLAError as e:
         console.print(f"error: {e}")
         return 2
@@ -75,7 +98,7 @@ def main(argv: list[str] | None = None) -> int:
             robot=robot,
             task=load_task("all"),
             condition=cond,
-            policy=PolicySpec("expert"),
+            policy=PolicySpec("expert", {"cfg": expert_cfg}),
             render=False,
         )
         jobs = [
