@@ -249,3 +249,23 @@ def test_dart_noise_records_executed_actions_apart_from_the_labels(tmp_path: Pat
     diff = np.abs(ex - perturbed.action)
     assert diff[:, 17:24].max() > 0.02 and diff[:, 24:].max() == 0  # the right arm, never the fingers
     assert not np.array_equal(perturbed.state, _frames(all_run / "episode_000000.hdf5")[1])
+
+
+def test_config_hash_covers_collisions_only_when_changed():
+    """``robot.collisions=model`` (the default) leaves the hash of runs collected before the option
+    existed unchanged; ``limbs`` changes the physics, so it changes the hash (no resume across it)."""
+    from hydra import compose, initialize_config_dir
+    from hydra.core.config_store import ConfigStore
+
+    from vla.config import CONFIG_DIR, to_object
+    from vla.stages import collect
+
+    ConfigStore.instance().store(name="collect_schema", node=collect.SCHEMA)
+    fields = {}
+    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base=None):
+        for mode in ("model", "limbs"):
+            cfg = to_object(compose("collect", [*SMALL, f"robot.collisions={mode}", "out=unused"]))
+            fields[mode] = collect.episode_config(cfg)
+    assert "collisions" not in fields["model"]["robot"]
+    assert fields["limbs"]["robot"]["collisions"] == "limbs"
+    assert collect.config_hash(fields["model"]) != collect.config_hash(fields["limbs"])

@@ -104,13 +104,16 @@ def episode_config(cfg: CollectConfig) -> dict[str, Any]:
 
     sim = plain(cfg.sim)
     sim.pop("cache_dir", None)
+    robot = plain(cfg.robot)
+    if robot.get("collisions") == "model":
+        robot.pop("collisions")  # the default: runs collected before the option existed keep their hash
     return {
         "schema_version": SCHEMA_VERSION,
         "episodes": int(cfg.episodes),
         "seed": int(cfg.seed),
         "task": cfg.task.name,
         "tasks": [task_fields(t) for t in expand_tasks(cfg.task)],
-        "robot": plain(cfg.robot),
+        "robot": robot,
         "condition": plain(cfg.condition),
         "sim": sim,
         "expert": plain(cfg.expert),
