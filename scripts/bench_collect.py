@@ -41,11 +41,13 @@ def compose(overrides: list[str]):
         return to_object(hydra_compose("collect", overrides))
 
 
-def collect_once(work: Path, episodes: int, size: int, workers: int, extra: tuple[str, ...] = ()) -> dict:
-    """One collect run into a scratch directory; ``extra``: further collect overrides."""
+def collect_once(
+    work: Path, name: str, episodes: int, size: int, workers: int, extra: tuple[str, ...] = ()
+) -> dict:
+    """One collect run into the scratch directory ``work/name``; ``extra``: further collect overrides."""
     from vla.stages import collect
 
-    out = work / (f"w{workers}" + "".join(f"_{i}" for i, _ in enumerate(extra)))
+    out = work / name
     cfg = compose(
         [
             f"episodes={episodes}",
@@ -64,7 +66,7 @@ def collect_once(work: Path, episodes: int, size: int, workers: int, extra: tupl
         "workers": workers,
         "overrides": list(extra),
         "episodes": n,
-        "successes": sum(t["successes"] for t in report["tasks"].values()) if "tasks" in report else None,
+        "successes": sum(t["successes"] for t in report["tasks"].values()),
         "wall_s": report["wall_seconds"],
         "episodes_per_min": report["episodes_per_min"],
         "steps_per_s": report["steps_per_second"],
@@ -129,8 +131,11 @@ def main() -> int:
 
     work = Path(tempfile.mkdtemp(prefix="vla_bench_collect_"))
     try:
-        runs = [collect_once(work, args.episodes, args.size, w) for w in args.workers]
-        runs += [collect_once(work, args.episodes, args.size, args.workers[-1], (o,)) for o in args.also]
+        runs = [collect_once(work, f"w{w}", args.episodes, args.size, w) for w in args.workers]
+        runs += [
+            collect_once(work, f"also{i}", args.episodes, args.size, args.workers[-1], (o,))
+            for i, o in enumerate(args.also)
+        ]
         split = physics_render_split(Path(runs[0]["out"]) / "episode_000000.hdf5", args.size)
     finally:
         if not args.keep:

@@ -94,6 +94,10 @@ def read_eval(ckpt: Path, done: Path, args: argparse.Namespace) -> dict:
             f"--baseline-eval {done} evaluated {cfg.get('checkpoint')} with seed={cfg.get('seed')} "
             f"episodes={cfg.get('episodes')}, not {ckpt} with seed={args.eval_seed} episodes={args.episodes}"
         )
+    return _reused(ckpt, done, m, args)
+
+
+def _reused(ckpt: Path, done: Path, m: dict, args: argparse.Namespace) -> dict:
     console.print(f"[bold]reusing {done / 'metrics.json'}")
     return _summary(ckpt, m, args, f"(reused {done})")
 
@@ -109,10 +113,12 @@ def _same_eval(m: dict, ckpt: Path, args: argparse.Namespace) -> bool:
 
 
 def eval_once(ckpt: Path, out: Path, args: argparse.Namespace) -> dict:
-    """``read_eval`` when ``out`` already holds this checkpoint's eval on these seeds, else ``evaluate``."""
+    """The finished eval in ``out`` when it is of this checkpoint on these seeds, else ``evaluate``."""
     done = out / "metrics.json"
-    if done.exists() and _same_eval(json.loads(done.read_text()), ckpt, args):
-        return read_eval(ckpt, out, args)
+    if done.exists():
+        m = json.loads(done.read_text())
+        if _same_eval(m, ckpt, args):
+            return _reused(ckpt, out, m, args)
     return evaluate(ckpt, out, args)
 
 

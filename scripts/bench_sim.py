@@ -52,11 +52,12 @@ def _actions(env, n: int) -> np.ndarray:
 
 
 def _robot(collisions: str):
+    """The default robot (``g1_fixed``) with ``robot.collisions`` set (validated)."""
+    import dataclasses
+
     from vla.sim.robots import load_robot
 
-    robot = load_robot("g1_fixed")
-    robot.collisions = collisions
-    return robot
+    return dataclasses.replace(load_robot("g1_fixed"), collisions=collisions)
 
 
 def bench_physics(steps: int, core: int | None, collisions: str = "model") -> dict:

@@ -16,7 +16,7 @@ def quantize_dynamic_int8(model: VLAPolicy) -> VLAPolicy:
     activations quantized per call), except those named in ``model.int8_float_modules``; convolutions,
     norms and embeddings stay float32. Inference only."""
     q = copy.deepcopy(model).cpu().eval()
-    keep = set(getattr(model, "int8_float_modules", ()))
+    keep = set(model.int8_float_modules)
     names = {n for n, m in q.named_modules() if isinstance(m, nn.Linear) and n not in keep}
     engines = torch.backends.quantized.supported_engines
     for engine in ("x86", "fbgemm", "qnnpack"):
