@@ -12,7 +12,13 @@ from vla.errors import ConfigError
 from vla.expert import ExpertPolicy
 from vla.rollout.executor import ExecutorConfig, make_executor
 from vla.rollout.runner import run_episode
-from vla.sim.balance import WAIST_PITCH_BOUND, WAIST_ROLL_BOUND, WholeBodyBalance, make_rig
+from vla.sim.balance import (
+    WAIST_MAX_VELOCITY,
+    WAIST_PITCH_BOUND,
+    WAIST_ROLL_BOUND,
+    WholeBodyBalance,
+    make_rig,
+)
 from vla.sim.config import RobotConfig, SimConfig
 from vla.sim.env import G1TableEnv
 from vla.sim.randomization import load_condition
@@ -85,6 +91,34 @@ def test_balance_layer_bounds_the_waist_and_passes_the_arms(env):
     assert abs(ctrl[1]) <= WAIST_ROLL_BOUND + 1e-6 and abs(ctrl[2]) <= WAIST_PITCH_BOUND + 1e-6
     assert ctrl[17] == pytest.approx(-0.3)
     assert not env.rig.fallen(env.data)
+
+
+def test_standing_expert_plans_within_the_balance_layers_waist_speed(env):
+    """The expert's IK moves the waist no faster than the balance layer asks (rad/s); the fixed-pelvis
+    expert keeps its configured speed. A bound on a joint the IK does not move is refused."""
+    from vla.expert.ik import HandIK, IKConfig
+    from vla.sim.robots import WAIST_JOINTS
+
+    standing = ExpertPolicy(env)
+    assert env.rig.velocity_bounds == {n: WAIST_MAX_VELOCITY for n in WAIST_JOINTS}
+    for n in WAIST_JOINTS:
+        assert standing.ik.max_velocities[n] == WAIST_MAX_VELOCITY < IKConfig().waist_max_velocity
+    # one tick toward a hand target far forward and low: the waist moves at most bound x dt per joint
+    env.reset(seed=0)
+    q0 = env.data.qpos.copy()
+    waist = joint_index(env.model, WAIST_JOINTS)
+    standing.ik.set_posture(q0)
+    standing.ik.set_target(np.array([0.62, -0.13, 0.80]), np.array([1.0, 0.0, 0.0, 0.0]))
+    q1 = standing.ik.solve(q0, env.control_dt)
+    step = np.abs(q1[:3] - q0[waist.qpos])
+    assert step.max() > 0.5 * WAIST_MAX_VELOCITY * env.control_dt  # it does move the waist
+    assert np.all(step <= WAIST_MAX_VELOCITY * env.control_dt * 1.01)
+    fixed = G1TableEnv(SimConfig(cameras=[]), load_robot("g1_fixed"), render=False)
+    assert fixed.rig.velocity_bounds == {} and fixed.rig.joint_bounds == {}
+    assert ExpertPolicy(fixed).ik.max_velocities["waist_pitch_joint"] == IKConfig().waist_max_velocity
+    with pytest.raises(ConfigError, match="not an active joint"):
+        HandIK(fixed.model, IKConfig(), max_velocities={"left_knee_joint": 0.5})
+    fixed.close()
 
 
 def test_expert_picks_the_red_cup_standing_without_falling(env):

@@ -367,7 +367,16 @@ class HandIK:
 
     ACTIVE_JOINTS: tuple[str, ...] = WAIST_JOINTS + RIGHT_ARM_JOINTS
 
-    def __init__(self, model: mujoco.MjModel, cfg: IKConfig | None = None, frame: str = GRASP_SITE) -> None:
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        cfg: IKConfig | None = None,
+        frame: str = GRASP_SITE,
+        max_velocities: dict[str, float] | None = None,
+    ) -> None:
+        """``max_velocities``: joint name -> speed bound (rad/s) that narrows the configured ones (the
+        standing G1's balance layer slows the waist:
+        :attr:`vla.sim.balance.WholeBodyBalance.velocity_bounds`)."""
         self.cfg = cfg = cfg or IKConfig()
         self.model = model
         self.upper = joint_index(model, UPPER_BODY_JOINTS)
@@ -384,6 +393,13 @@ class HandIK:
         self.posture_task = mink.PostureTask(model, cost=posture_cost)
         velocities = {n: cfg.arm_max_velocity for n in RIGHT_ARM_JOINTS}
         velocities.update({n: cfg.waist_max_velocity for n in WAIST_JOINTS})
+        for name, v in (max_velocities or {}).items():
+            if name not in velocities:
+                raise ConfigError(f"IK: {name!r} is not an active joint ({', '.join(velocities)})")
+            if not v > 0:
+                raise ConfigError(f"IK: the speed bound of {name} must be > 0 rad/s, got {v}")
+            velocities[name] = min(velocities[name], float(v))
+        self.max_velocities = dict(velocities)
         limits: list[mink.Limit] = [
             mink.ConfigurationLimit(model, gain=cfg.limit_gain),
             mink.VelocityLimit(model, velocities),

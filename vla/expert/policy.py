@@ -231,8 +231,9 @@ class ExpertPolicy:
         self.cfg = cfg or ExpertConfig()
         self.model = env.model
         self.dt = float(env.control_dt)
-        self.ik = HandIK(self.model, self.cfg.ik)
-        bounds = getattr(getattr(env, "rig", None), "joint_bounds", None)
+        rig = env.rig
+        self.ik = HandIK(self.model, self.cfg.ik, max_velocities=rig.velocity_bounds)
+        bounds = rig.joint_bounds
         if bounds:  # plan within the balance layer's bounds (standing G1: waist pitch/roll)
             self.ik.bound_joints(bounds)
         self.upper = joint_index(self.model, UPPER_BODY_JOINTS)

@@ -14,7 +14,8 @@ model, with the pelvis free joint, the 12 leg joints and the 3 waist joints acti
 - the pelvis orientation held at its start orientation (FrameTask, orientation only);
 - the waist tracking its commanded yaw/roll/pitch (PostureTask) with roll and pitch bounded to
   ``+-WAIST_ROLL_BOUND`` / ``+-WAIST_PITCH_BOUND`` rad (ConfigurationLimit; the expert plans within the
-  same bounds, :attr:`WholeBodyBalance.joint_bounds`); the legs regularized toward ``robot.leg_posture``.
+  same bounds, :attr:`WholeBodyBalance.joint_bounds`, and moves the waist no faster than
+  :attr:`WholeBodyBalance.velocity_bounds`); the legs regularized toward ``robot.leg_posture``.
 
 The two arms and hands are not corrected: their commanded targets go to the actuators as they are, and
 are written into the IK state before each solve so that the CoM the QP balances is the one of the
@@ -62,6 +63,11 @@ the lean balanced (10 episodes/task: 43/50 at 0.3, 42/50 at 0.2, 0 falls either 
 free to +-0.52 leaned the torso 28-31 deg."""
 WAIST_PITCH_BOUND = 0.3
 """|waist pitch| <= this (rad), wider than FACTS' 0.1 for the same reason."""
+WAIST_MAX_VELOCITY = 0.5
+"""Waist joint speed (rad/s) the expert plans within when standing (the fixed-pelvis expert allows 2.0).
+A fast waist-pitch swing late in the bottle's "over" segment made the layer shift the pelvis 7 cm back
+in 0.4 s to keep the CoM centred, and the hand then hit the bottle's top (pick_green_bottle 5/10 at 2.0
+rad/s, 9/10 at 0.5, 1/10 at 0.25: too slow to reach the grasp in time; 10 episodes each)."""
 SHIFT_SECONDS = 1.0
 """Seconds over which the CoM target ramps from the start CoM to the support-polygon centre."""
 ITERATIONS = 1
@@ -133,6 +139,11 @@ class WholeBodyBalance(RobotRig):
             "waist_roll_joint": (-WAIST_ROLL_BOUND, WAIST_ROLL_BOUND),
             "waist_pitch_joint": (-WAIST_PITCH_BOUND, WAIST_PITCH_BOUND),
         }
+
+    @property
+    def velocity_bounds(self) -> dict[str, float]:
+        """Joint speed bounds (rad/s) for the commanded upper body; the expert plans within them."""
+        return {name: WAIST_MAX_VELOCITY for name in WAIST_JOINTS}
 
     @property
     def solve_seconds(self) -> float:

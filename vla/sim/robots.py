@@ -171,6 +171,17 @@ class RobotRig:
             self.free_qpos = int(model.jnt_qposadr[j])
             self.free_dof = int(model.jnt_dofadr[j])
 
+    @property
+    def joint_bounds(self) -> dict[str, tuple[float, float]]:
+        """Joint bounds (rad) the rig imposes on the commanded upper body beyond the model's ranges
+        (none here; the standing G1's balance layer bounds the waist). The expert plans within them."""
+        return {}
+
+    @property
+    def velocity_bounds(self) -> dict[str, float]:
+        """Joint speed bounds (rad/s) the expert plans within (none here; see the balance layer)."""
+        return {}
+
     def clip(self, action: np.ndarray) -> np.ndarray:
         """The 31-D target clipped to the actuators' control ranges (= joint limits, rad)."""
         return np.clip(action, self.ctrl_low, self.ctrl_high)
