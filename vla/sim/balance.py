@@ -67,7 +67,9 @@ WAIST_MAX_VELOCITY = 0.5
 """Waist joint speed (rad/s) the expert plans within when standing (the fixed-pelvis expert allows 2.0).
 A fast waist-pitch swing late in the bottle's "over" segment made the layer shift the pelvis 7 cm back
 in 0.4 s to keep the CoM centred, and the hand then hit the bottle's top (pick_green_bottle 5/10 at 2.0
-rad/s, 9/10 at 0.5, 1/10 at 0.25: too slow to reach the grasp in time; 10 episodes each)."""
+rad/s, 9/10 at 0.5, 1/10 at 0.25: too slow to reach the grasp in time; 10 episodes each). 50 episodes
+per task at 0.5 (2.0 before): bottle 45 (26), move_box_right 45 (44), pick_red_cup 44 (50), pick_blue_box
+50 (50), move_cup_left 47 (50); falls 1 (2)."""
 SHIFT_SECONDS = 1.0
 """Seconds over which the CoM target ramps from the start CoM to the support-polygon centre."""
 ITERATIONS = 1
