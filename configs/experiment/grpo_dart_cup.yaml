@@ -12,6 +12,8 @@
 # to the 90-minute budget (55 iterations): 58/100 at iteration 40, 35/100 at 50, 46/100 at 55. The
 # measurement with its time limit and the greedy evals every 10 iterations is scripts/bench_grpo.py
 # (--resume continues a run; the note of issue 6 has the commands).
+# Session 6, rebuilt on a faster CPU (BC start 36/100): lr 1e-4 for the full 90 min (73 iterations) fell to
+# 3/100 at iteration 40 and 7/100 at the end (KL to the start 0.70).
 name: grpo_dart_cup
 root: data/experiments/grpo_dart_cup
 stages:
