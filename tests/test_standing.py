@@ -97,7 +97,7 @@ def test_standing_expert_plans_within_the_balance_layers_waist_speed(env):
     """The expert's IK moves the waist no faster than the balance layer asks (rad/s); the fixed-pelvis
     expert keeps its configured speed. A bound on a joint the IK does not move is refused."""
     from vla.expert.ik import HandIK, IKConfig
-    from vla.sim.robots import WAIST_JOINTS
+    from vla.sim.robots import WAIST_JOINTS, WAIST_SLICE
 
     standing = ExpertPolicy(env)
     assert env.rig.velocity_bounds == {n: WAIST_MAX_VELOCITY for n in WAIST_JOINTS}
@@ -110,7 +110,7 @@ def test_standing_expert_plans_within_the_balance_layers_waist_speed(env):
     standing.ik.set_posture(q0)
     standing.ik.set_target(np.array([0.62, -0.13, 0.80]), np.array([1.0, 0.0, 0.0, 0.0]))
     q1 = standing.ik.solve(q0, env.control_dt)
-    step = np.abs(q1[:3] - q0[waist.qpos])
+    step = np.abs(q1[WAIST_SLICE] - q0[waist.qpos])
     assert step.max() > 0.5 * WAIST_MAX_VELOCITY * env.control_dt  # it does move the waist
     assert np.all(step <= WAIST_MAX_VELOCITY * env.control_dt * 1.01)
     fixed = G1TableEnv(SimConfig(cameras=[]), load_robot("g1_fixed"), render=False)

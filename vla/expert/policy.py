@@ -233,9 +233,7 @@ class ExpertPolicy:
         self.dt = float(env.control_dt)
         rig = env.rig
         self.ik = HandIK(self.model, self.cfg.ik, max_velocities=rig.velocity_bounds)
-        bounds = rig.joint_bounds
-        if bounds:  # plan within the balance layer's bounds (standing G1: waist pitch/roll)
-            self.ik.bound_joints(bounds)
+        self.ik.bound_joints(rig.joint_bounds)  # the balance layer's waist pitch/roll bounds (standing G1)
         self.upper = joint_index(self.model, UPPER_BODY_JOINTS)
         self.site_id = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SITE, GRASP_SITE)
         if self.site_id < 0:
