@@ -45,6 +45,24 @@ def expert_config(pairs: list[str]):
     return from_dict(ExpertConfig, OmegaConf.to_container(OmegaConf.from_dotlist(pairs)), "expert")
 
 
+def robot_config(name: str, pairs: list[str]):
+    """``configs/robot/<name>.yaml`` with ``KEY=VALUE`` overrides (``vla collect robot.KEY=VALUE``)."""
+    from omegaconf import OmegaConf
+
+    from vla.errors import ConfigError
+    from vla.sim.config import RobotConfig, from_dict, to_dict
+    from vla.sim.robots import load_robot
+
+    base = load_robot(name)
+    bad = [x for x in pairs if "=" not in x]
+    if bad:
+        raise ConfigError(f"--robot-set {bad[0]!r}: expected KEY=VALUE, e.g. waist_max_velocity=[2,2,0.5]")
+    if not pairs:
+        return base
+    merged = OmegaConf.merge(OmegaConf.create(to_dict(base)), OmegaConf.from_dotlist(pairs))
+    return from_dict(RobotConfig, OmegaConf.to_container(merged), f"robot {name}")
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--tasks", nargs="+", default=ALL_TASKS)
@@ -62,6 +80,13 @@ def main(argv: list[str] | None = None) -> int:
         metavar="KEY=VALUE",
         help="an ExpertConfig field for every episode, as `vla collect expert.KEY=VALUE` sets it",
     )
+    p.add_argument(
+        "--robot-set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="a RobotConfig field of --robot, as `vla collect robot.KEY=VALUE` sets it",
+    )
     args = p.parse_args(argv)
 
     from rich.console import Console
@@ -71,7 +96,6 @@ def main(argv: list[str] | None = None) -> int:
     from vla.rollout.workers import EpisodeJob, PolicySpec, RolloutSpec, run_jobs
     from vla.sim.config import SimConfig
     from vla.sim.randomization import load_condition
-    from vla.sim.robots import load_robot
     from vla.sim.tasks import load_task
 
     console = Console()
@@ -84,7 +108,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         tasks = {name: load_task(name) for name in args.tasks}
         conditions = {name: load_condition(name) for name in args.conditions}
-        robot = load_robot(args.robot)
+        robot = robot_config(args.robot, args.robot_set)
         expert_cfg = expert_config(args.expert)
     except VLAError as e:
         console.print(f"error: {e}")
@@ -194,6 +218,8 @@ def main(argv: list[str] | None = None) -> int:
             "env_ms_per_step_mean": sum(all_env) / len(all_env),
             "workers": args.workers,
             "robot": args.robot,
+            "robot_set": args.robot_set,
+            "expert_set": args.expert,
         }
         console.print(table)
         console.print(

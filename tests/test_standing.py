@@ -13,7 +13,6 @@ from vla.expert import ExpertPolicy
 from vla.rollout.executor import ExecutorConfig, make_executor
 from vla.rollout.runner import run_episode
 from vla.sim.balance import (
-    WAIST_MAX_VELOCITY,
     WAIST_PITCH_BOUND,
     WAIST_ROLL_BOUND,
     WholeBodyBalance,
@@ -100,9 +99,11 @@ def test_standing_expert_plans_within_the_balance_layers_waist_speed(env):
     from vla.sim.robots import WAIST_JOINTS, WAIST_SLICE
 
     standing = ExpertPolicy(env)
-    assert env.rig.velocity_bounds == {n: WAIST_MAX_VELOCITY for n in WAIST_JOINTS}
-    for n in WAIST_JOINTS:
-        assert standing.ik.max_velocities[n] == WAIST_MAX_VELOCITY < IKConfig().waist_max_velocity
+    speeds = env.rig.cfg.waist_max_velocity
+    assert len(speeds) == 3
+    assert env.rig.velocity_bounds == dict(zip(WAIST_JOINTS, speeds, strict=True))
+    for n, v in zip(WAIST_JOINTS, speeds, strict=True):
+        assert standing.ik.max_velocities[n] == v < IKConfig().waist_max_velocity
     # one tick toward a hand target far forward and low: the waist moves at most bound x dt per joint
     env.reset(seed=0)
     q0 = env.data.qpos.copy()
@@ -111,8 +112,9 @@ def test_standing_expert_plans_within_the_balance_layers_waist_speed(env):
     standing.ik.set_target(np.array([0.62, -0.13, 0.80]), np.array([1.0, 0.0, 0.0, 0.0]))
     q1 = standing.ik.solve(q0, env.control_dt)
     step = np.abs(q1[WAIST_SLICE] - q0[waist.qpos])
-    assert step.max() > 0.5 * WAIST_MAX_VELOCITY * env.control_dt  # it does move the waist
-    assert np.all(step <= WAIST_MAX_VELOCITY * env.control_dt * 1.01)
+    bound = np.asarray(speeds) * env.control_dt
+    assert np.any(step > 0.5 * bound)  # it does move the waist
+    assert np.all(step <= bound * 1.01)
     fixed = G1TableEnv(SimConfig(cameras=[]), load_robot("g1_fixed"), render=False)
     assert fixed.rig.velocity_bounds == {} and fixed.rig.joint_bounds == {}
     assert ExpertPolicy(fixed).ik.max_velocities["waist_pitch_joint"] == IKConfig().waist_max_velocity
@@ -145,3 +147,109 @@ def test_a_fall_ends_the_episode_with_failure_mode_fell(env):
         cfg.fall_height = saved
     assert info["fell"] and terminated and reward == 0.0
     assert info["failure_mode"] == "fell"
+
+
+def test_balance_layer_slows_a_fast_waist_command(env):
+    """A policy's waist command that jumps 0.25 rad in one step reaches the actuators at most
+    ``robot.waist_max_velocity`` x dt per step (rad), and does get there; the fixed-pelvis rig has no
+    such bound. A malformed bound is refused at construction."""
+    from vla.sim.robots import WAIST_SLICE
+
+    env.reset(seed=0)
+    bound = np.asarray(env.rig.cfg.waist_max_velocity) * env.control_dt
+    target = env.home_posture
+    start = target[WAIST_SLICE].copy()
+    target[WAIST_SLICE] = start + np.array([0.25, -0.25, 0.25])
+    prev = start.copy()
+    for _ in range(int(0.25 / bound.min()) + 10):
+        env.step(target, render=False)
+        ctrl = env.data.ctrl[env.rig.upper.actuator][WAIST_SLICE]
+        assert np.all(np.abs(ctrl - prev) <= bound * 1.01 + 1e-9)
+        prev = ctrl.copy()
+    assert np.allclose(prev, target[WAIST_SLICE], atol=0.03)
+    assert not env.rig.fallen(env.data)
+    with pytest.raises(ConfigError, match="waist_max_velocity needs 3 speeds"):
+        RobotConfig(name="x", fixed_base=False, balance="wholebody", waist_max_velocity=[0.5, 0.5])
+    with pytest.raises(ConfigError, match="waist_max_velocity needs 3 speeds"):
+        RobotConfig(name="x", fixed_base=False, balance="wholebody", waist_max_velocity=[0.5, 0.0, 0.5])
+
+
+def test_close_gate_holds_the_plan_until_the_hand_reaches_the_grasp(env):
+    """The standing G1's slow waist leaves the hand lagging its plan. At the start of ``close`` the gate
+    holds the plan's clock until the measured grasp site is within ``close_tolerance`` (m) of the grasp
+    position, for at most ``close_max_wait`` (s) per attempt; ``close_max_wait=0`` never holds."""
+    from vla.expert.policy import ExpertConfig
+
+    def closing_error(cfg: ExpertConfig) -> tuple[float, ExpertPolicy]:
+        ex = ExpertPolicy(env, cfg)
+        env.reset(seed=4)
+        ex.reset(4)
+        while True:
+            t = ex.plan_time
+            t_close = ex.plan.segment_start(ex.plan.find("close"))
+            before = env.data.site_xpos[ex.site_id].copy()
+            ex.env.step(ex.predict_chunk()[0], render=False)
+            if ex.plan_time > t_close >= t:  # this step left the gate
+                err = float(np.linalg.norm(before - ex.plan.sample(t_close)[0]))
+                return err, ex
+            assert ex.time < 10.0, "the plan never reached its close segment"
+
+    err_off, off = closing_error(ExpertConfig(close_max_wait=0.0))
+    assert off.waited == 0.0 and off.plan_time == pytest.approx(off.time)
+    cfg = ExpertConfig(close_tolerance=0.012, close_max_wait=2.0)
+    err_on, on = closing_error(cfg)
+    assert err_off > cfg.close_tolerance  # without the gate the fingers start closing short of the cup
+    assert on.waited > 0.1 and on.plan_time == pytest.approx(on.time - on.waited)
+    assert err_on < err_off
+    assert err_on <= cfg.close_tolerance or on.waited >= cfg.close_max_wait - env.control_dt
+    assert on.stats()["close_wait_seconds"] == on.waited
+    with pytest.raises(ConfigError, match="close_tolerance"):
+        ExpertConfig(close_tolerance=0.0)
+    with pytest.raises(ConfigError, match="close_max_wait"):
+        ExpertConfig(close_max_wait=-1.0)
+
+
+def test_balance_layer_lets_the_com_lean_sideways_within_its_band(env):
+    """The CoM target is the support polygon's centre (ramp) plus the sideways CoM shift of the commanded
+    upper body on the reset legs, clipped to COM_Y_BAND (m); the home posture shifts nothing. A lean to
+    the right moves the target right, and the robot stands through it."""
+    from vla.sim.balance import COM_Y_BAND
+
+    env.reset(seed=0)
+    rig = env.rig
+    target = env.home_posture
+    assert np.allclose(rig.com_lean(target), 0.0, atol=1e-9)
+    target[1] = 0.3  # waist roll: positive leans the torso to the robot's right (-y), as far-right reaches do
+    target[17] = -0.8  # right arm forward
+    lean = rig.com_lean(target)
+    assert lean[0] == 0.0 and lean[2] == 0.0 and -COM_Y_BAND - 1e-12 <= lean[1] < -0.005
+    for _ in range(45):
+        env.step(target, render=False)
+    goal = rig.com_task.target_com
+    assert goal == pytest.approx(rig.com_target(rig._t) + lean)
+    assert abs(rig.reference_com()[1] - goal[1]) < 0.01  # the QP reaches it
+    assert not env.rig.fallen(env.data)
+
+
+def test_a_blocked_descent_re_grasps_instead_of_pushing(env):
+    """On this seed the standing G1's hand lands on the bottle's top on the way down. The expert sees the
+    grasp site held above its plan while touching the bottle, re-plans a re-grasp from there (the hand
+    re-opens and rises) instead of pushing on, and the robot does not fall. With a block tolerance no
+    lag reaches, the same descent pushes on into the bottle."""
+    from vla.expert.policy import ExpertConfig
+
+    executor = make_executor(ExecutorConfig(name="receding", replan_interval=1))
+    bottle = load_task("pick_green_bottle")
+    policy = ExpertPolicy(env)
+    result = run_episode(env, policy, executor, seed=7, task=bottle)
+    assert policy.blocked >= 1 and policy.retried
+    assert result.policy_stats["blocked_descents"] == policy.blocked
+    assert result.failure_mode != "fell" and not env.rig.fallen(env.data)
+    assert [s.name for s in policy.plan.segments[:2]] == ["reopen", "rise"]
+    blind = ExpertPolicy(env, ExpertConfig(block_tolerance=0.19))
+    run_episode(env, blind, executor, seed=7, task=bottle, max_steps=int(5.5 / env.control_dt))
+    assert blind.blocked == 0
+    lag = env.data.site_xpos[blind.site_id, 2] - blind.plan.sample(blind.plan_time)[0][2]
+    assert lag > ExpertConfig().block_tolerance  # it pressed on while held above its plan
+    with pytest.raises(ConfigError, match="block_tolerance"):
+        ExpertConfig(block_tolerance=0.0)

@@ -15,3 +15,10 @@ collisions: model  # limbs: no contacts inside one arm and hand (RobotConfig.col
 balance: wholebody
 fall_height: 0.55
 fall_tilt_deg: 45.0
+# Waist yaw, roll, pitch speed bound (rad/s) of the balance layer; the expert plans within it (the fixed
+# pelvis allows 2.0). A fast waist-pitch swing late in the bottle's "over" segment made the layer shift
+# the pelvis 7 cm back in 0.4 s and the hand hit the bottle's top: pick_green_bottle 5/10 at 2.0 rad/s,
+# 9/10 at 0.5, 1/10 at 0.25 (too slow to reach the grasp in time). 50 episodes per task at 0.5 (2.0):
+# bottle 45 (26), move_box_right 45 (44), pick_red_cup 44 (50), pick_blue_box 50 (50), move_cup_left
+# 47 (50); falls 1 (2).
+waist_max_velocity: [0.5, 0.5, 0.5]

@@ -96,8 +96,23 @@ class ExpertConfig:
     - via_x / via_dy / via_max_y / via_height (m): the via point (x, min(grasp y + dy, max y), table +
       height). hover_clearance / min_hover / hover_height (m): the pre-grasp point above the object
       (clearance over its top, at least min_hover above the grasp, at least hover_height above the
-      table, so the hand travels to it above every object).
+      table, so the hand travels to it above every object). Of the three objects only the bottle is
+      tall enough for hover_clearance to decide; at 0.07 the standing G1's lagging hand caught the
+      bottle's top with its wrist and fingers on the way over and down (pick_green_bottle standing 18/20,
+      and falls when the wrist then pressed on the bottle), at 0.10 it did not (19/20, no falls).
     - settle_seconds: the expert reports ``done`` this long after its plan ends.
+    - close_tolerance (m) / close_max_wait (s): the close gate. When the plan is about to start closing
+      the fingers and the measured grasp site is farther than close_tolerance from the grasp position,
+      the plan's clock holds (the hand keeps tracking the grasp pose, open) until it is within it, for at
+      most close_max_wait per grasp attempt (0: never wait). A hand that lags its plan (the standing G1's
+      slower waist left the cup's grasp site 3-4 cm short when the fingers closed) closes where the plan
+      meant it to, instead of wherever it has got to.
+    - block_tolerance (m): a blocked descent. While the hand comes down to the object (``descend``),
+      if it touches the object and the measured grasp site is more than block_tolerance above the
+      plan's height, the hand has landed on the object instead of around it (a finger on the bottle's
+      top); the expert stops pushing and re-grasps as after a failed check (rise, come down over the
+      re-measured object), or gives up when its retries are spent. On the standing G1 the push tipped the
+      robot over backwards.
     """
 
     ik: IKConfig = field(default_factory=IKConfig)
@@ -117,7 +132,7 @@ class ExpertConfig:
     via_dy: float = -0.05
     via_max_y: float = -0.12
     via_height: float = 0.26
-    hover_clearance: float = 0.07
+    hover_clearance: float = 0.10
     min_hover: float = 0.10
     hover_height: float = 0.26
     carry_distances: list[float] = field(default_factory=lambda: [0.165, 0.145, 0.125])
@@ -128,6 +143,9 @@ class ExpertConfig:
     yaw_alternatives: list[float] = field(default_factory=lambda: [-0.35, 0.35, -0.7, 0.7, -1.05, -1.4])
     min_clearance: float = 0.02
     settle_seconds: float = 0.5
+    close_tolerance: float = 0.015
+    close_max_wait: float = 1.0
+    block_tolerance: float = 0.03
 
     def __post_init__(self) -> None:
         if isinstance(self.ik, dict):
@@ -202,6 +220,18 @@ class ExpertConfig:
         _check(
             0 <= self.settle_seconds <= 5,
             f"expert.settle_seconds must be in [0, 5] s, got {self.settle_seconds}",
+        )
+        _check(
+            0 < self.close_tolerance < 0.1,
+            f"expert.close_tolerance must be in (0, 0.1) m, got {self.close_tolerance}",
+        )
+        _check(
+            0 <= self.close_max_wait <= 3,
+            f"expert.close_max_wait must be in [0, 3] s, got {self.close_max_wait}",
+        )
+        _check(
+            0 < self.block_tolerance < 0.2,
+            f"expert.block_tolerance must be in (0, 0.2) m, got {self.block_tolerance}",
         )
 
 
@@ -403,18 +433,50 @@ class ExpertPolicy:
         self.steps = 0
         self._t_end = self.plan.t_end
         self._grip = 0.0
+        self._clock = 0.0
+        self._wait_left = self.cfg.close_max_wait
+        self.waited = 0.0
+        self.blocked = 0
 
     @property
     def time(self) -> float:
         """Episode time (s) of the current control step."""
         return self.steps * self.dt
 
+    @property
+    def plan_time(self) -> float:
+        """The plan's clock (s): episode time less the seconds held at the close gate (:attr:`waited`)."""
+        return self._clock
+
+    def _gate(self, t: float, t_next: float) -> float:
+        """The plan time to track next: ``t_next``, or the start of the ``close`` segment while the step
+        from ``t`` would enter it with the grasp site (measured, world) more than ``close_tolerance`` (m)
+        from the grasp position and this attempt's wait budget is not spent."""
+        plan = self.plan
+        try:
+            i = plan.find("close")
+        except ValueError:
+            return t_next
+        t_close = plan.segment_start(i)
+        if not (t <= t_close < t_next) or self._wait_left <= 0:
+            return t_next
+        target = plan.sample(t_close)[0]
+        if np.linalg.norm(self.env.data.site_xpos[self.site_id] - target) <= self.cfg.close_tolerance:
+            return t_next
+        self._wait_left -= self.dt
+        self.waited += t_next - t_close
+        return t_close
+
     def _update_grasp(self, t: float) -> None:
-        """Run the grasp state machine for the segment tracked at episode time ``t``."""
+        """Run the grasp state machine for the segment tracked at plan time ``t`` (s, :attr:`plan_time`)."""
         plan = self.plan
         i = plan.index(t)
         name = plan.segments[i].name
         g = self.grasp
+        if name == "descend" and g.state == GraspState.APPROACH and self._blocked(t):
+            self.blocked += 1
+            self._retry_or_give_up(t, "the hand landed on the object on the way down")
+            return
         if name == "close" and g.state == GraspState.APPROACH:
             g.begin_close()
         elif name in ("lift", "carry_lift") and g.state == GraspState.CLOSING:
@@ -429,15 +491,28 @@ class ExpertPolicy:
         result = g.check(self.env.data, hand_z)
         if result.ok:
             return
+        self._retry_or_give_up(t, result.reason)
+
+    def _blocked(self, t: float) -> bool:
+        """Whether the descending hand sits on the object: touching it with the grasp site (measured)
+        more than ``block_tolerance`` (m) above the plan's height at plan time ``t``."""
+        lag = float(self.env.data.site_xpos[self.site_id, 2] - self.plan.sample(t)[0][2])
+        return lag > self.cfg.block_tolerance and bool(self.grasp.touching(self.env.data))
+
+    def _retry_or_give_up(self, t: float, reason: str) -> None:
+        """After a failed grasp (at plan time ``t``): re-plan a re-grasp from the plan's pose, or give up
+        (``done`` with ``failure``) when the retries are spent."""
+        g = self.grasp
         if g.on_failed_check():
             self.retried = True
-            pos, wxyz, grip, _ = plan.sample(t)
+            pos, wxyz, grip, _ = self.plan.sample(t)
             geo = self._geometry(self.task.object)
             segs = regrasp_segments(Pose(pos, wxyz), grip, geo, self.timing) + self._tail(geo.grasp)
             self.plan = Plan(segs, t0=t)
             self._t_end = self.plan.t_end
+            self._wait_left = self.cfg.close_max_wait
         else:
-            self.failure = f"grasp failed after {g.attempts} attempts: {result.reason}"
+            self.failure = f"grasp failed after {max(g.attempts, 1)} attempts: {reason}"
             self.done = True
 
     def predict_chunk(self, obs=None) -> np.ndarray:
@@ -447,9 +522,10 @@ class ExpertPolicy:
             raise ConfigError(
                 "ExpertPolicy.reset(seed) must be called after env.reset and before predict_chunk"
             )
-        t_next = (self.steps + 1) * self.dt
+        t = self._clock
         if not self.done:
-            self._update_grasp(self.time)
+            self._update_grasp(t)
+        t_next = t + self.dt if self.done else self._gate(t, t + self.dt)
         pos, wxyz, grip, phase = self.plan.sample(t_next)
         if self.done and self.failure:
             grip = self._grip  # gave up: hold the hand where it is
@@ -461,7 +537,8 @@ class ExpertPolicy:
         action[RIGHT_HAND_SLICE] = grip * self.closed
         self._grip = grip
         self.steps += 1
-        if not self.done and self.time >= self._t_end + self.cfg.settle_seconds:
+        self._clock = t_next
+        if not self.done and self._clock >= self._t_end + self.cfg.settle_seconds:
             self.done = True
         self.phase = "failed" if self.failure else ("done" if self.done else phase)
         return action.astype(np.float32)[None, :]
@@ -485,6 +562,8 @@ class ExpertPolicy:
             "ik_ms_per_tick": 1000.0 * self.ik_seconds / calls,
             "grasp_attempts": self.grasp.attempts,
             "retried": self.retried,
+            "close_wait_seconds": self.waited,
+            "blocked_descents": self.blocked,
             "failure": self.failure,
             "ik_infeasible": self.ik.infeasible - self._ik_infeasible0,
             "grasp_yaw": self.grasp_yaw,

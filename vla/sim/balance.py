@@ -7,15 +7,20 @@ model, with the pelvis free joint, the 12 leg joints and the 3 waist joints acti
 
 - both feet (``left_foot`` / ``right_foot`` sites) held at their pose at the episode's reset
   (FrameTasks, cost ``FOOT_COST`` for position and orientation);
-- the centre of mass over the centre of the support polygon (ComTask, cost ``[10, 10, 0]``: x and y
-  only); the polygon is the bounding box of the feet's contact spheres at the start, and its centre is
-  reached by a linear ramp over ``SHIFT_SECONDS`` from the measured start CoM (the standing G1's CoM
-  starts ~3 cm behind it);
+- the centre of mass over the support polygon (ComTask, cost ``[10, 10, 0]``: x and y only); the
+  polygon is the bounding box of the feet's contact spheres at the start. In x (fore-aft, where the
+  feet give little room) the CoM is held at the polygon's centre, reached by a linear ramp over
+  ``SHIFT_SECONDS`` from the measured start CoM (the standing G1's CoM starts ~3 cm behind it). In y
+  (between the feet) it may stay where the commanded upper body puts it within ``COM_Y_BAND`` of the
+  centre line: pinning it to the centre made the layer shift the pelvis left as the torso leaned right,
+  and the hand then fell 1-2 cm short of a box in the far-right corner;
 - the pelvis orientation held at its start orientation (FrameTask, orientation only);
 - the waist tracking its commanded yaw/roll/pitch (PostureTask) with roll and pitch bounded to
   ``+-WAIST_ROLL_BOUND`` / ``+-WAIST_PITCH_BOUND`` rad (ConfigurationLimit; the expert plans within the
-  same bounds, :attr:`WholeBodyBalance.joint_bounds`, and moves the waist no faster than
-  :attr:`WholeBodyBalance.velocity_bounds`); the legs regularized toward ``robot.leg_posture``.
+  same bounds, :attr:`WholeBodyBalance.joint_bounds`); the waist moved no faster than
+  ``robot.waist_max_velocity`` (VelocityLimit; the expert plans within the same speeds,
+  :attr:`WholeBodyBalance.velocity_bounds`, so a policy that commands a faster swing is slowed here);
+  the legs regularized toward ``robot.leg_posture``.
 
 The two arms and hands are not corrected: their commanded targets go to the actuators as they are, and
 are written into the IK state before each solve so that the CoM the QP balances is the one of the
@@ -63,13 +68,10 @@ the lean balanced (10 episodes/task: 43/50 at 0.3, 42/50 at 0.2, 0 falls either 
 free to +-0.52 leaned the torso 28-31 deg."""
 WAIST_PITCH_BOUND = 0.3
 """|waist pitch| <= this (rad), wider than FACTS' 0.1 for the same reason."""
-WAIST_MAX_VELOCITY = 0.5
-"""Waist joint speed (rad/s) the expert plans within when standing (the fixed-pelvis expert allows 2.0).
-A fast waist-pitch swing late in the bottle's "over" segment made the layer shift the pelvis 7 cm back
-in 0.4 s to keep the CoM centred, and the hand then hit the bottle's top (pick_green_bottle 5/10 at 2.0
-rad/s, 9/10 at 0.5, 1/10 at 0.25: too slow to reach the grasp in time; 10 episodes each). 50 episodes
-per task at 0.5 (2.0 before): bottle 45 (26), move_box_right 45 (44), pick_red_cup 44 (50), pick_blue_box
-50 (50), move_cup_left 47 (50); falls 1 (2)."""
+COM_Y_BAND = 0.03
+"""How far (m) the CoM may move sideways (world y) off the support polygon's centre line with the
+commanded upper body (:meth:`WholeBodyBalance.com_lean`) before the layer shifts the pelvis against it;
+0 pins the CoM to the centre in y as well."""
 SHIFT_SECONDS = 1.0
 """Seconds over which the CoM target ramps from the start CoM to the support-polygon centre."""
 ITERATIONS = 1
@@ -108,13 +110,16 @@ class WholeBodyBalance(RobotRig):
             a = int(model.jnt_qposadr[model.joint(name).id])
             self.limit.lower[a] = max(self.limit.lower[a], lo)
             self.limit.upper[a] = min(self.limit.upper[a], hi)
+        limits: list[mink.Limit] = [self.limit]
+        if self.velocity_bounds:
+            limits.append(mink.VelocityLimit(model, self.velocity_bounds))
         from vla.expert.ik import DifferentialIK  # lazy: vla.expert imports vla.sim
 
         self.ik = DifferentialIK(
             model,
             (FREE_JOINT, *LEG_JOINTS, *WAIST_JOINTS),
             tasks=[*self.feet, self.pelvis_task, self.com_task, self.posture_task],
-            limits=[self.limit],
+            limits=limits,
             iterations=ITERATIONS,
         )
         robot_dofs = np.concatenate(
@@ -129,6 +134,7 @@ class WholeBodyBalance(RobotRig):
             and (model.geom_contype[g] or model.geom_conaffinity[g])
         ]
         self._q: np.ndarray | None = None
+        self._rest = np.zeros(model.nq)
         self._t = 0.0
         self.com_start = np.zeros(3)
         self.support_centre = np.zeros(3)
@@ -144,8 +150,9 @@ class WholeBodyBalance(RobotRig):
 
     @property
     def velocity_bounds(self) -> dict[str, float]:
-        """Joint speed bounds (rad/s) for the commanded upper body; the expert plans within them."""
-        return {name: WAIST_MAX_VELOCITY for name in WAIST_JOINTS}
+        """Joint speed bounds (rad/s, ``robot.waist_max_velocity``) on the waist: the layer's QP holds them
+        and the expert plans within them."""
+        return dict(zip(WAIST_JOINTS, self.cfg.waist_max_velocity, strict=False))
 
     @property
     def solve_seconds(self) -> float:
@@ -175,6 +182,7 @@ class WholeBodyBalance(RobotRig):
         lo_x, hi_x, lo_y, hi_y = self.support_box
         self.support_centre = np.array([0.5 * (lo_x + hi_x), 0.5 * (lo_y + hi_y), self.com_start[2]])
         self.com_task.set_target(self.com_start)
+        self._rest = q.copy()
         posture = q.copy()
         posture[self.legs.qpos] = self.leg_posture
         self.posture_task.set_target(posture)
@@ -184,6 +192,21 @@ class WholeBodyBalance(RobotRig):
         """The CoM target (world, m) at episode time ``t`` (s): the ramp from the start CoM to the centre."""
         s = min(max(t / SHIFT_SECONDS, 0.0), 1.0) if SHIFT_SECONDS > 0 else 1.0
         return (1.0 - s) * self.com_start + s * self.support_centre
+
+    def com_lean(self, upper_target: np.ndarray) -> np.ndarray:
+        """How far (world, m) the CoM target sits off the centre for the commanded upper body: the
+        sideways (y) shift of the CoM that the 31 commanded targets (rad) would cause with the pelvis and
+        legs at their reset pose, clipped to +-``COM_Y_BAND``; x and z 0."""
+        out = np.zeros(3)
+        if COM_Y_BAND <= 0:
+            return out
+        lean = self._rest.copy()
+        lean[self.upper.qpos] = upper_target
+        cfg = self.ik.configuration  # its state is re-seeded by the next solve
+        cfg.update(q=lean)
+        shift = float(cfg.data.subtree_com[self.pelvis_body][1] - self.com_start[1])
+        out[1] = np.clip(shift, -COM_Y_BAND, COM_Y_BAND)
+        return out
 
     def command(self, data, upper_target: np.ndarray) -> None:
         """Solve one balance QP for the commanded 31 upper-body targets (rad, clipped) and write all 43
@@ -201,7 +224,7 @@ class WholeBodyBalance(RobotRig):
         posture[arms] = upper[WAIST_SLICE.stop :]
         self.posture_task.set_target(posture)
         self._t += self.control_dt
-        self.com_task.set_target(self.com_target(self._t))
+        self.com_task.set_target(self.com_target(self._t) + self.com_lean(upper))
         self._q = q = self.ik.solve(q, self.control_dt)
         out = upper.copy()
         out[WAIST_SLICE] = q[waist_q]

@@ -149,6 +149,9 @@ class RobotConfig:
     balance: the layer that turns
     upper-body targets into all actuator targets (``none``: legs hold ``leg_posture``). fall_height (m) /
     fall_tilt_deg: a free pelvis below this height or tilted more than this counts as a fall.
+    waist_max_velocity: the balance layer's speed bound on the waist yaw, roll and pitch joints (rad/s,
+    that order; ``[]``: none): the layer's QP moves the waist no faster, and the expert plans within it
+    (``balance: wholebody`` only).
     """
 
     name: str = "g1_fixed"
@@ -163,6 +166,7 @@ class RobotConfig:
     balance: str = "none"
     fall_height: float = 0.55
     fall_tilt_deg: float = 45.0
+    waist_max_velocity: list[float] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         _check(bool(self.name), "robot.name must not be empty")
@@ -188,6 +192,12 @@ class RobotConfig:
         )
         _check(
             0 < self.fall_tilt_deg <= 90, f"robot.fall_tilt_deg must be in (0, 90], got {self.fall_tilt_deg}"
+        )
+        self.waist_max_velocity = [float(v) for v in self.waist_max_velocity]
+        _check(
+            len(self.waist_max_velocity) in (0, 3) and all(v > 0 for v in self.waist_max_velocity),
+            "robot.waist_max_velocity needs 3 speeds > 0 rad/s (waist yaw, roll, pitch) or [] for none, "
+            f"got {self.waist_max_velocity}",
         )
 
 
