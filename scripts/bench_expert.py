@@ -147,6 +147,8 @@ def main(argv: list[str] | None = None) -> int:
                 "expert_failure": ps.get("failure"),
                 "grasp_attempts": ps.get("grasp_attempts"),
                 "retried": ps.get("retried"),
+                "close_wait_seconds": ps.get("close_wait_seconds") or 0.0,
+                "blocked_descents": ps.get("blocked_descents") or 0,
                 "ik_ms_per_tick": ps.get("ik_ms_per_tick") or 0.0,
                 "balance_ms_per_tick": ps.get("balance_ms_per_tick") or 0.0,
                 "env_ms_per_step": 1000.0 * r.timings.get("env", 0.0) / max(r.steps, 1),
@@ -164,6 +166,8 @@ def main(argv: list[str] | None = None) -> int:
             "rate",
             "falls",
             "retried",
+            "waited at close",
+            "blocked",
             "failures",
             "other objects disturbed",
             "IK ms/tick",
@@ -183,6 +187,8 @@ def main(argv: list[str] | None = None) -> int:
                     fails[label].append(r["seed"])
             disturbed = sum(1 for r in rs if any(r["events"].values()))
             retried = sum(1 for r in rs if r["retried"])
+            waited = sum(1 for r in rs if r["close_wait_seconds"] > 0)
+            blocked = sum(1 for r in rs if r["blocked_descents"] > 0)
             ik = sum(r["ik_ms_per_tick"] for r in rs) / max(len(rs), 1)
             bal = sum(r["balance_ms_per_tick"] for r in rs) / max(len(rs), 1)
             falls = sum(r["fell"] for r in rs)
@@ -193,6 +199,9 @@ def main(argv: list[str] | None = None) -> int:
                 "rate": k / max(len(rs), 1),
                 "falls": falls,
                 "retried": retried,
+                "waited_at_close": waited,
+                "mean_close_wait_s": sum(r["close_wait_seconds"] for r in rs) / max(len(rs), 1),
+                "blocked_descent_episodes": blocked,
                 "failures": {m: len(v) for m, v in fails.items()},
                 "failed_seeds": fail_seeds,
                 "disturbed_other_objects": disturbed,
@@ -205,6 +214,8 @@ def main(argv: list[str] | None = None) -> int:
                 f"{100.0 * k / max(len(rs), 1):.0f}%",
                 str(falls),
                 str(retried),
+                str(waited),
+                str(blocked),
                 "; ".join(f"{m}: seeds {seeds}" for m, seeds in fails.items()) or "-",
                 str(disturbed),
                 f"{ik:.3f}",
