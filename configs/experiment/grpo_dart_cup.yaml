@@ -14,6 +14,8 @@
 # (--resume continues a run; the note of issue 6 has the commands).
 # Session 6, rebuilt on a faster CPU (BC start 36/100): lr 1e-4 for the full 90 min (73 iterations) fell to
 # 3/100 at iteration 40 and 7/100 at the end (KL to the start 0.70).
+# Session 7, with a KL anchor (kl_coef=0.1, lr 5e-5, T=0.4; 74 iterations in 90 min): greedy 38, 41, 39,
+# 57, 43, 33, 30/100 at iterations 10..70 and 41/100 at the end (+5; KL to the start 0.02-0.03).
 name: grpo_dart_cup
 root: data/experiments/grpo_dart_cup
 stages:
