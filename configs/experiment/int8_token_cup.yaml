@@ -1,0 +1,40 @@
+# @package _global_
+# Issue 7's int8 check on a trained policy: the transformer token policy (policy=token, hash language)
+# behavior-cloned on the 300 DART cup demos of tiny_dart_cup300, then greedy evals of the same checkpoint in
+# float32 and with dynamic int8 (quantize=int8) on the same 100 seeds.
+#   vla pipeline experiment=tiny_dart_cup300 only=[collect,convert]   (the shared dataset, if not there yet)
+#   vla pipeline experiment=int8_token_cup
+# Measured (session 7, 2-core CPU): 6000 updates in 26 min; fp32 8/100 (CI 4-15%), int8 4/100 (CI 2-10%);
+# in-eval inference p50 10.6 ms fp32 and 6.7 ms int8 (1.59x, 2 workers). Batch-1 latency on one thread
+# (scripts/bench_policies.py --policies token --sizes 64 --threads 1 --iters 1000): 7.91 ms and 4.98 ms, 1.59x.
+name: int8_token_cup
+root: data/experiments/int8_token
+stages:
+  - train:
+      policy: token
+      dataset: data/experiments/tiny_dart_cup300/lerobot
+      out: ${root}/token
+      steps: 6000
+      batch_size: 32
+      val_episodes: 20
+      val_every: 1000
+      save_every: 1000
+      threads: 2
+      seed: 0
+  - eval:
+      checkpoint: ${root}/token
+      task: pick_red_cup
+      episodes: 100
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      out: ${root}/eval_none
+  - eval:
+      checkpoint: ${root}/token
+      task: pick_red_cup
+      episodes: 100
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      quantize: int8
+      out: ${root}/eval_int8
