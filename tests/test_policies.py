@@ -420,6 +420,18 @@ def test_int8_quantized_policy_close_to_float(data, tmp_path: Path):
     assert not (tmp_path / "never").exists()
 
 
+def test_int8_scales_weights_per_output_channel(data):
+    """Dynamic int8 weights carry one scale per output channel (per-tensor scales moved the token head's
+    argmax bins); the token policy's bin head is quantized that way too."""
+    batch, norm = data
+    m = build("token", norm).eval()
+    q = quantize_dynamic_int8(m)
+    w = q.head.weight()
+    assert w.qscheme() in (torch.per_channel_affine, torch.per_channel_symmetric)
+    assert w.q_per_channel_scales().numel() == w.shape[0]
+    assert q.predict_chunk(batch).shape == m.predict_chunk(batch).shape
+
+
 def test_int8_keeps_the_tiny_token_bin_decoder_in_float(data):
     """The tiny token head's shared bin decoder (``bins``) stays float32; its other Linears go int8."""
     batch, norm = data

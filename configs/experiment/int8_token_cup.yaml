@@ -4,9 +4,11 @@
 # float32 and with dynamic int8 (quantize=int8) on the same 100 seeds.
 #   vla pipeline experiment=tiny_dart_cup300 only=[collect,convert]   (the shared dataset, if not there yet)
 #   vla pipeline experiment=int8_token_cup
-# Measured (session 7, 2-core CPU): 6000 updates in 26 min; fp32 8/100 (CI 4-15%), int8 4/100 (CI 2-10%);
-# in-eval inference p50 10.6 ms fp32 and 6.7 ms int8 (1.59x, 2 workers). Batch-1 latency on one thread
-# (scripts/bench_policies.py --policies token --sizes 64 --threads 1 --iters 1000): 7.91 ms and 4.98 ms, 1.59x.
+# Measured (session 7, 2-core CPU): 6000 updates in 26 min; fp32 8/100 (CI 4-15%). int8 with one weight
+# scale per tensor: 4/100, in-eval inference p50 6.7 ms against 10.6 (1.59x, 2 workers); with one scale per
+# output channel (vla.policies.quantize, now the default): 7/100, p50 7.5 and 7.1 ms in two runs against 10.6
+# and 10.4 (1.41x, 1.46x). Batch-1 latency on one thread alone (scripts/bench_policies.py --policies token
+# --sizes 64 --threads 1): 7.91 -> 4.98 ms per tensor (1.59x), 7.90 -> 5.02 ms per channel (1.57x).
 name: int8_token_cup
 root: data/experiments/int8_token
 stages:

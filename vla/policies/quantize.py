@@ -12,9 +12,13 @@ from vla.policies.base import VLAPolicy
 
 
 def quantize_dynamic_int8(model: VLAPolicy) -> VLAPolicy:
-    """A CPU copy of ``model`` with every ``nn.Linear`` replaced by a dynamic int8 one (weights int8,
-    activations quantized per call), except those named in ``model.int8_float_modules``; convolutions,
-    norms and embeddings stay float32. Inference only."""
+    """A CPU copy of ``model`` with every ``nn.Linear`` replaced by a dynamic int8 one (weights int8 with
+    one scale per output channel, activations quantized per call), except those named in
+    ``model.int8_float_modules``; convolutions, norms and embeddings stay float32. Inference only.
+
+    Per-channel weight scales: with one scale per tensor, the token policy's 256 -> 31 x 256-bin output
+    layer moved enough argmax bins to take pick_red_cup from 8/100 (fp32) to 4/100; per channel it scored
+    7/100 at the same batch-1 speed-up (1.57x against 1.59x, scripts/bench_policies.py, 1 thread)."""
     q = copy.deepcopy(model).cpu().eval()
     keep = set(model.int8_float_modules)
     names = {n for n, m in q.named_modules() if isinstance(m, nn.Linear) and n not in keep}
@@ -25,7 +29,8 @@ def quantize_dynamic_int8(model: VLAPolicy) -> VLAPolicy:
             break
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        torch.ao.quantization.quantize_dynamic(q, names, dtype=torch.qint8, inplace=True)
+        spec = {n: torch.ao.quantization.per_channel_dynamic_qconfig for n in names}
+        torch.ao.quantization.quantize_dynamic(q, spec, dtype=torch.qint8, inplace=True)
     for p in q.parameters():
         p.requires_grad_(False)
     q.quantized = "int8"
