@@ -30,37 +30,38 @@ setup()
 ALL_TASKS = ["pick_red_cup", "pick_blue_box", "pick_green_bottle", "move_cup_left", "move_box_right"]
 
 
-def expert_config(pairs: list[str]):
-    """An ``ExpertConfig`` from ``KEY=VALUE`` strings (dotted keys for nested fields such as ``ik.*``),
-    validated like the collect stage's ``expert`` group."""
+def with_overrides(cls, base: dict, pairs: list[str], flag: str, example: str, what: str):
+    """``cls`` from ``base`` (a field dict) with ``KEY=VALUE`` overrides (dotted keys for nested fields),
+    validated like the stage config groups; a pair without ``=`` is a ConfigError naming ``flag``."""
     from omegaconf import OmegaConf
 
     from vla.errors import ConfigError
-    from vla.expert.policy import ExpertConfig
     from vla.sim.config import from_dict
 
     bad = [x for x in pairs if "=" not in x]
     if bad:
-        raise ConfigError(f"--expert {bad[0]!r}: expected KEY=VALUE, e.g. hover_clearance=0.1")
-    return from_dict(ExpertConfig, OmegaConf.to_container(OmegaConf.from_dotlist(pairs)), "expert")
+        raise ConfigError(f"{flag} {bad[0]!r}: expected KEY=VALUE, e.g. {example}")
+    merged = OmegaConf.merge(OmegaConf.create(base), OmegaConf.from_dotlist(pairs))
+    return from_dict(cls, OmegaConf.to_container(merged), what)
+
+
+def expert_config(pairs: list[str]):
+    """An ``ExpertConfig`` from ``KEY=VALUE`` strings (``vla collect expert.KEY=VALUE``)."""
+    from vla.expert.policy import ExpertConfig
+
+    return with_overrides(ExpertConfig, {}, pairs, "--expert", "hover_clearance=0.1", "expert")
 
 
 def robot_config(name: str, pairs: list[str]):
     """``configs/robot/<name>.yaml`` with ``KEY=VALUE`` overrides (``vla collect robot.KEY=VALUE``)."""
-    from omegaconf import OmegaConf
-
-    from vla.errors import ConfigError
-    from vla.sim.config import RobotConfig, from_dict, to_dict
+    from vla.sim.config import RobotConfig, to_dict
     from vla.sim.robots import load_robot
 
     base = load_robot(name)
-    bad = [x for x in pairs if "=" not in x]
-    if bad:
-        raise ConfigError(f"--robot-set {bad[0]!r}: expected KEY=VALUE, e.g. waist_max_velocity=[2,2,0.5]")
     if not pairs:
         return base
-    merged = OmegaConf.merge(OmegaConf.create(to_dict(base)), OmegaConf.from_dotlist(pairs))
-    return from_dict(RobotConfig, OmegaConf.to_container(merged), f"robot {name}")
+    example = "waist_max_velocity=[2,2,0.5]"
+    return with_overrides(RobotConfig, to_dict(base), pairs, "--robot-set", example, f"robot {name}")
 
 
 def main(argv: list[str] | None = None) -> int:
