@@ -512,7 +512,8 @@ class ExpertPolicy:
             self._t_end = self.plan.t_end
             self._wait_left = self.cfg.close_max_wait
         else:
-            self.failure = f"grasp failed after {max(g.attempts, 1)} attempts: {reason}"
+            # every approach counts, closed or blocked on the way down: the first one plus the retries
+            self.failure = f"grasp failed after {g.retries_used + 1} attempts: {reason}"
             self.done = True
 
     def predict_chunk(self, obs=None) -> np.ndarray:
