@@ -172,6 +172,8 @@ def test_balance_layer_slows_a_fast_waist_command(env):
         RobotConfig(name="x", fixed_base=False, balance="wholebody", waist_max_velocity=[0.5, 0.5])
     with pytest.raises(ConfigError, match="waist_max_velocity needs 3 speeds"):
         RobotConfig(name="x", fixed_base=False, balance="wholebody", waist_max_velocity=[0.5, 0.0, 0.5])
+    with pytest.raises(ConfigError, match="set robot.balance=wholebody"):
+        RobotConfig(name="x", waist_max_velocity=[0.5, 0.5, 0.5])  # balance none would ignore it
 
 
 def test_close_gate_holds_the_plan_until_the_hand_reaches_the_grasp(env):

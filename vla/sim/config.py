@@ -199,6 +199,11 @@ class RobotConfig:
             "robot.waist_max_velocity needs 3 speeds > 0 rad/s (waist yaw, roll, pitch) or [] for none, "
             f"got {self.waist_max_velocity}",
         )
+        _check(
+            not self.waist_max_velocity or self.balance != "none",
+            "robot.waist_max_velocity bounds the balance layer's waist: set robot.balance=wholebody "
+            "(with fixed_base: false) or leave it []",
+        )
 
 
 @dataclass
