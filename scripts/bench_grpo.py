@@ -13,6 +13,11 @@ Steps (each a real CLI run, so the numbers are what a user gets):
    run is stopped with SIGINT at the limit; the last completed iteration's checkpoint stands).
 3. ``vla eval`` (same seeds, greedy) of every ``--eval-every``-th iteration's checkpoint and the last one
    (an eval already finished in ``<out>`` for the same checkpoint and seeds is reused).
+4. With ``--val-seed V``: the BC checkpoint and every checkpoint of step 3 are also evaluated on the
+   validation seeds V.. (``<out>/val_*``; disjoint from the test seeds and GRPO's), and the checkpoint
+   with the best validation success is selected (early stopping, ties to the earliest iteration): its
+   test success is the reported result (``summary.json: selected``). ``--eval-only`` runs steps 1, 3 and 4
+   over the finished run in ``--out`` without training.
 
 ``--resume`` continues the GRPO run of an earlier call into the same ``--out`` (``vla grpo resume=true``:
 its optimizer, RNG and last checkpoint) with ``--minutes`` as the budget of all segments together: the
@@ -64,15 +69,16 @@ def run(cmd: list[str], limit_s: float | None = None) -> tuple[int, float]:
     return proc.returncode, time.perf_counter() - t0
 
 
-def evaluate(ckpt: Path, out: Path, args: argparse.Namespace) -> dict:
-    """Greedy ``vla eval`` of ``ckpt`` into ``out``."""
+def evaluate(ckpt: Path, out: Path, args: argparse.Namespace, seed: int | None = None) -> dict:
+    """Greedy ``vla eval`` of ``ckpt`` into ``out`` on seeds ``seed``.. (default ``--eval-seed``)."""
+    seed = args.eval_seed if seed is None else seed
     cmd = [
         *VLA,
         "eval",
         f"checkpoint={ckpt}",
         f"task={args.task}",
         f"episodes={args.episodes}",
-        f"seed={args.eval_seed}",
+        f"seed={seed}",
         f"workers={args.workers}",
         f"out={out}",
         "overwrite=true",
@@ -102,24 +108,25 @@ def _reused(ckpt: Path, done: Path, m: dict, args: argparse.Namespace) -> dict:
     return _summary(ckpt, m, args, f"(reused {done})")
 
 
-def _same_eval(m: dict, ckpt: Path, args: argparse.Namespace) -> bool:
-    """Whether eval metrics ``m`` are of ``ckpt`` on this run's seeds and episode count."""
+def _same_eval(m: dict, ckpt: Path, args: argparse.Namespace, seed: int | None = None) -> bool:
+    """Whether eval metrics ``m`` are of ``ckpt`` on seeds ``seed``.. (default ``--eval-seed``) and this
+    run's episode count."""
     cfg = m.get("config", {})
     return (
-        cfg.get("seed") == args.eval_seed
+        cfg.get("seed") == (args.eval_seed if seed is None else seed)
         and cfg.get("episodes") == args.episodes
         and Path(ROOT, str(cfg.get("checkpoint"))).resolve() == Path(ROOT, ckpt).resolve()
     )
 
 
-def eval_once(ckpt: Path, out: Path, args: argparse.Namespace) -> dict:
+def eval_once(ckpt: Path, out: Path, args: argparse.Namespace, seed: int | None = None) -> dict:
     """The finished eval in ``out`` when it is of this checkpoint on these seeds, else ``evaluate``."""
     done = out / "metrics.json"
     if done.exists():
         m = json.loads(done.read_text())
-        if _same_eval(m, ckpt, args):
+        if _same_eval(m, ckpt, args, seed):
             return _reused(ckpt, out, m, args)
-    return evaluate(ckpt, out, args)
+    return evaluate(ckpt, out, args, seed)
 
 
 def _summary(ckpt: Path, m: dict, args: argparse.Namespace, command: str) -> dict:
@@ -134,7 +141,7 @@ def _summary(ckpt: Path, m: dict, args: argparse.Namespace, command: str) -> dic
     }
 
 
-def plot(rows: list[dict], evals: dict[int, dict], path: Path) -> None:
+def plot(rows: list[dict], evals: dict[int, dict], path: Path, vals: dict[int, dict] | None = None) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -155,6 +162,10 @@ def plot(rows: list[dict], evals: dict[int, dict], path: Path) -> None:
         lo = [evals[i]["success_rate"] - (evals[i]["ci95"] or [0, 0])[0] for i in its]
         hi = [(evals[i]["ci95"] or [0, 0])[1] - evals[i]["success_rate"] for i in its]
         ax.errorbar(its, sr, yerr=[lo, hi], fmt="o-", capsize=3, label="greedy eval (Wilson 95% CI)")
+    if vals:
+        vi = sorted(vals)
+        vr = [vals[i]["success_rate"] for i in vi]
+        ax.plot(vi, vr, "s--", alpha=0.7, label="greedy eval, validation seeds")
     ax.set_xlabel("GRPO iteration")
     ax.set_ylabel("success rate")
     ax.set_ylim(-0.02, 1.02)
@@ -181,6 +192,19 @@ def main() -> None:
     ap.add_argument("--episodes", type=int, default=100, help="greedy eval episodes per checkpoint")
     ap.add_argument("--eval-seed", type=int, default=100000)
     ap.add_argument("--eval-every", type=int, default=0, help="also eval every K-th iteration (0: last only)")
+    ap.add_argument(
+        "--val-seed",
+        type=int,
+        default=None,
+        help="also eval the BC and every evaluated checkpoint on --episodes validation seeds from this one "
+        "(e.g. 200000) and select the checkpoint with the best validation success (ties: the earliest); "
+        "the selected checkpoint's --eval-seed success is the reported result",
+    )
+    ap.add_argument(
+        "--eval-only",
+        action="store_true",
+        help="run no GRPO: evaluate the finished run in --out (its summary.json) again, e.g. with --val-seed",
+    )
     ap.add_argument("--set", action="append", default=[], help="extra override for grpo and eval")
     ap.add_argument("--grpo-set", action="append", default=[], help="extra override for grpo only")
     ap.add_argument(
@@ -199,16 +223,21 @@ def main() -> None:
     segments: list[float] = []
     commands: list[str] = []
     earlier_evals: dict[int, dict] = {}
-    if args.resume:
+    if args.resume and args.eval_only:
+        raise SystemExit("--resume and --eval-only exclude each other: pick one")
+    if args.val_seed is not None and abs(args.val_seed - args.eval_seed) < args.episodes:
+        raise SystemExit(f"--val-seed {args.val_seed} overlaps the test seeds from {args.eval_seed}")
+    if args.resume or args.eval_only:
+        flag = "--resume" if args.resume else "--eval-only"
         prev = out / "summary.json"
         if not prev.exists():
-            raise SystemExit(f"--resume: {prev} does not exist; run once without --resume first")
+            raise SystemExit(f"{flag}: {prev} does not exist; run once without {flag} first")
         old = json.loads(prev.read_text())
         segments = [float(x) for x in old.get("grpo_segments_seconds", [old["grpo_seconds"]])]
         commands = list(old.get("grpo_commands", [old["grpo_command"]]))
         earlier_evals = {int(k): v for k, v in old.get("evals", {}).items()}
     limit_s = 60.0 * args.minutes - sum(segments)
-    if limit_s <= 0:
+    if limit_s <= 0 and not args.eval_only:
         used = sum(segments) / 60
         raise SystemExit(f"--resume: earlier segments used {used:.1f} of {args.minutes} minutes")
 
@@ -221,7 +250,11 @@ def main() -> None:
     if not 0.2 <= base["success_rate"] <= 0.8:
         console.print(f"[yellow]baseline success {base['success_rate']:.2f} is outside [0.2, 0.8]")
 
-    console.rule("2. GRPO")
+    vals: dict[int, dict] = {}
+    if args.val_seed is not None:
+        vals[0] = eval_once(ckpt, out / "val_bc", args, args.val_seed)
+
+    console.rule("2. GRPO" + (" (--eval-only: the finished run)" if args.eval_only else ""))
     grpo_cmd = [
         *VLA,
         "grpo",
@@ -239,9 +272,12 @@ def main() -> None:
         *args.set,
         *args.grpo_set,
     ]
-    rc, seg_s = run(grpo_cmd, limit_s=limit_s)
-    segments.append(seg_s)
-    commands.append(" ".join(grpo_cmd))
+    if args.eval_only:
+        rc = int(old.get("grpo_exit", 0))
+    else:
+        rc, seg_s = run(grpo_cmd, limit_s=limit_s)
+        segments.append(seg_s)
+        commands.append(" ".join(grpo_cmd))
     grpo_s = sum(segments)
     metrics = run_dir / "metrics.jsonl"
     rows = [json.loads(x) for x in metrics.read_text().splitlines()] if metrics.exists() else []
@@ -258,10 +294,23 @@ def main() -> None:
         ck = run_dir / "checkpoints" / f"{it:06d}"
         if ck.exists():
             evals[it] = eval_once(ck, out / f"eval_it{it:03d}", args)
+            if args.val_seed is not None:
+                vals[it] = eval_once(ck, out / f"val_it{it:03d}", args, args.val_seed)
     for it, e in earlier_evals.items():
         evals.setdefault(it, e)
     final = evals[last_it]
     gain = 100.0 * (final["success_rate"] - base["success_rate"])
+    selected = None
+    if vals:
+        best = max(vals, key=lambda i: (vals[i]["successes"], -i))
+        selected = {
+            "iteration": best,
+            "rule": f"best validation success on seeds {args.val_seed}..{args.val_seed + args.episodes - 1} "
+            "among the evaluated checkpoints and the BC start (ties: the earliest)",
+            "validation": vals[best],
+            "test": evals[best],
+            "gain_points": 100.0 * (evals[best]["success_rate"] - base["success_rate"]),
+        }
     summary = {
         "task": args.task,
         "baseline": base,
@@ -276,8 +325,11 @@ def main() -> None:
         "evals": {str(k): v for k, v in evals.items()},
         "eval_seeds": f"{args.eval_seed}..{args.eval_seed + args.episodes - 1} (GRPO's are >= 1000000)",
     }
+    if selected is not None:
+        summary["validation"] = {str(k): v for k, v in vals.items()}
+        summary["selected"] = selected
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-    plot(rows, evals, out / "success_per_iteration.png")
+    plot(rows, evals, out / "success_per_iteration.png", vals)
     lines = [
         f"# GRPO on {args.task}",
         "",
@@ -289,6 +341,16 @@ def main() -> None:
         f"{final['successes']}/{final['episodes']} = "
         f"{final['success_rate']:.2f} CI95 {final['ci95']}",
         f"- gain: {gain:+.1f} points",
+        *(
+            [
+                f"- selected on validation: iteration {selected['iteration']} ({selected['rule']}): "
+                f"validation {selected['validation']['successes']}/{selected['validation']['episodes']}, "
+                f"test {selected['test']['successes']}/{selected['test']['episodes']} "
+                f"CI95 {selected['test']['ci95']}, gain {selected['gain_points']:+.1f} points"
+            ]
+            if selected
+            else []
+        ),
         "",
         "![success per iteration](success_per_iteration.png)",
         "",
@@ -297,17 +359,24 @@ def main() -> None:
     (out / "report.md").write_text("\n".join(lines) + "\n")
 
     table = Table(title=f"GRPO on {args.task} (greedy eval, seeds {summary['eval_seeds']})")
-    for c in ("iteration", "success", "CI95"):
+    for c in ("iteration", "success", "CI95", *(["validation"] if vals else [])):
         table.add_column(c, justify="right")
     for it, e in sorted(evals.items()):
         ci = e["ci95"] or [float("nan")] * 2
+        v = vals.get(it)
         table.add_row(
             str(it),
             f"{e['successes']}/{e['episodes']} = {e['success_rate']:.2f}",
             f"[{ci[0]:.2f}, {ci[1]:.2f}]",
+            *([f"{v['successes']}/{v['episodes']}" if v else "-"] if vals else []),
         )
     console.print(table)
     console.print(f"gain {gain:+.1f} points in {grpo_s / 60:.1f} min of GRPO; wrote {out / 'summary.json'}")
+    if selected is not None:
+        console.print(
+            f"selected on validation: iteration {selected['iteration']}, test gain "
+            f"{selected['gain_points']:+.1f} points"
+        )
 
 
 if __name__ == "__main__":
