@@ -3,10 +3,11 @@
     .venv/bin/python scripts/bench_policies.py                      # all policies, 64x64 and 128x128 images
     .venv/bin/python scripts/bench_policies.py --sizes 64 --iters 300 --threads 1 2 --out bench/policies.json
     .venv/bin/python scripts/bench_policies.py --train-compare      # + ACT train step vs lerobot's ACTPolicy
+    .venv/bin/python scripts/bench_policies.py --checkpoint runs/token --threads 1   # a trained checkpoint
 
 Latency is wall time of ``LearnedPolicy.predict_chunk`` (numpy observation in, (k, 31) radians out: the call
 eval and grpo make every re-plan) on random images, after warm-up. The policies are untrained (latency does
-not depend on the weights). ``--train-compare`` times one AdamW training step (forward, backward, step) of
+not depend on the weights) unless ``--checkpoint`` names trained ones, timed at their own image size. ``--train-compare`` times one AdamW training step (forward, backward, step) of
 our ACT against lerobot's ACTPolicy with the same backbone, width, layers, chunk size, image size and batch
 size on the same synthetic batch (model only: no data loading), reported as samples/s.
 """
@@ -78,36 +79,47 @@ def latency_ms(policy: LearnedPolicy, size: int, iters: int, warmup: int) -> dic
     return {**_percentiles(wall), "cpu_p50": statistics.median(cpu)}
 
 
-def bench_latency(args) -> list[dict]:
-    rows = []
+def _models(args):
+    """(label, image size, fp32 model) for each policy config x size, or the ``--checkpoint`` models at
+    their own image size."""
+    if args.checkpoint:
+        from vla.policies.checkpoint import load_policy
+
+        for ck in args.checkpoint:
+            model = load_policy(str(ck)).eval()
+            yield f"{model.name}:{Path(ck).name}", int(model.features.image_size[0]), model
+        return
     for size in args.sizes:
         feats = PolicyFeatures(cameras=("head", "wrist"), image_size=(size, size))
         for name in args.policies:
             torch.manual_seed(0)
-            model = make_policy(cpu_config(name), unit_normalization(), feats).eval()
-            variants = [("fp32", model)]
-            if not args.no_int8:
-                variants.append(("int8", quantize_dynamic_int8(model)))
-            for threads in args.threads:
-                res = {}
-                for label, m in variants:
-                    res[label] = latency_ms(
-                        LearnedPolicy(m, num_threads=threads), size, args.iters, args.warmup
-                    )
-                row = {"policy": name, "image_size": size, "threads": threads, "params": model.num_params()}
-                for label, r in res.items():
-                    row.update(
-                        {
-                            f"{label}_p50_ms": r["p50"],
-                            f"{label}_p95_ms": r["p95"],
-                            f"{label}_cpu_p50_ms": r["cpu_p50"],
-                        }
-                    )
-                if "int8" in res:
-                    row["int8_speedup_p50"] = res["fp32"]["p50"] / res["int8"]["p50"]
-                    row["int8_speedup_cpu_p50"] = res["fp32"]["cpu_p50"] / res["int8"]["cpu_p50"]
-                rows.append(row)
-                print(json.dumps(row), flush=True)
+            yield name, size, make_policy(cpu_config(name), unit_normalization(), feats).eval()
+
+
+def bench_latency(args) -> list[dict]:
+    rows = []
+    for name, size, model in _models(args):
+        variants = [("fp32", model)]
+        if not args.no_int8:
+            variants.append(("int8", quantize_dynamic_int8(model)))
+        for threads in args.threads:
+            res = {}
+            for label, m in variants:
+                res[label] = latency_ms(LearnedPolicy(m, num_threads=threads), size, args.iters, args.warmup)
+            row = {"policy": name, "image_size": size, "threads": threads, "params": model.num_params()}
+            for label, r in res.items():
+                row.update(
+                    {
+                        f"{label}_p50_ms": r["p50"],
+                        f"{label}_p95_ms": r["p95"],
+                        f"{label}_cpu_p50_ms": r["cpu_p50"],
+                    }
+                )
+            if "int8" in res:
+                row["int8_speedup_p50"] = res["fp32"]["p50"] / res["int8"]["p50"]
+                row["int8_speedup_cpu_p50"] = res["fp32"]["cpu_p50"] / res["int8"]["cpu_p50"]
+            rows.append(row)
+            print(json.dumps(row), flush=True)
     return rows
 
 
@@ -302,6 +314,13 @@ def main() -> None:
     p.add_argument("--iters", type=int, default=200)
     p.add_argument("--warmup", type=int, default=20)
     p.add_argument("--no-int8", action="store_true")
+    p.add_argument(
+        "--checkpoint",
+        nargs="+",
+        type=Path,
+        default=[],
+        help="time these trained checkpoints (run or step dirs) instead of untrained --policies x --sizes",
+    )
     p.add_argument("--no-latency", action="store_true")
     p.add_argument("--train-compare", action="store_true")
     p.add_argument(
