@@ -16,6 +16,10 @@
 # 3/100 at iteration 40 and 7/100 at the end (KL to the start 0.70).
 # Session 7, with a KL anchor (kl_coef=0.1, lr 5e-5, T=0.4; 74 iterations in 90 min): greedy 38, 41, 39,
 # 57, 43, 33, 30/100 at iterations 10..70 and 41/100 at the end (+5; KL to the start 0.02-0.03).
+# Session 8, early stopping on validation seeds 200000..200099 (scripts/bench_grpo.py --val-seed 200000):
+# that run selects iteration 40 (validation 52/100), test 57/100 (+21). A second run, seed=1, 79 iterations
+# in 90 min: validation 41, 43, 51, 51, 42, 40, 29, 48 at iterations 10..70 and 79; the selected iteration
+# 30 scores 50/100 on the test seeds (+14).
 name: grpo_dart_cup
 root: data/experiments/grpo_dart_cup
 stages:
