@@ -161,7 +161,9 @@ def plot(rows: list[dict], evals: dict[int, dict], path: Path, vals: dict[int, d
         sr = [evals[i]["success_rate"] for i in its]
         lo = [evals[i]["success_rate"] - (evals[i]["ci95"] or [0, 0])[0] for i in its]
         hi = [(evals[i]["ci95"] or [0, 0])[1] - evals[i]["success_rate"] for i in its]
-        ax.errorbar(its, sr, yerr=[lo, hi], fmt="o-", capsize=3, label="greedy eval (Wilson 95% CI)")
+        ax.errorbar(
+            its, sr, yerr=[lo, hi], fmt="o-", capsize=3, label="greedy eval, test seeds (Wilson 95% CI)"
+        )
     if vals:
         vi = sorted(vals)
         vr = [vals[i]["success_rate"] for i in vi]

@@ -9,6 +9,9 @@
 # output channel (vla.policies.quantize, now the default): 7/100, p50 7.5 and 7.1 ms in two runs against 10.6
 # and 10.4 (1.41x, 1.46x). Batch-1 latency on one thread alone (scripts/bench_policies.py --policies token
 # --sizes 64 --threads 1): 7.91 -> 4.98 ms per tensor (1.59x), 7.90 -> 5.02 ms per channel (1.57x).
+# Session 8: this checkpoint alone (scripts/bench_policies.py --checkpoint data/experiments/int8_token/token
+# --threads 1 --iters 500): 8.24 -> 5.14 ms (1.60x). Evals with workers=1: p50 10.88 -> 7.63 ms and 11.73 ->
+# 7.99 ms (1.43x, 1.47x), the same 8 and 7 successes.
 name: int8_token_cup
 root: data/experiments/int8_token
 stages:
