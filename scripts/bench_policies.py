@@ -7,9 +7,10 @@
 
 Latency is wall time of ``LearnedPolicy.predict_chunk`` (numpy observation in, (k, 31) radians out: the call
 eval and grpo make every re-plan) on random images, after warm-up. The policies are untrained (latency does
-not depend on the weights) unless ``--checkpoint`` names trained ones, timed at their own image size. ``--train-compare`` times one AdamW training step (forward, backward, step) of
-our ACT against lerobot's ACTPolicy with the same backbone, width, layers, chunk size, image size and batch
-size on the same synthetic batch (model only: no data loading), reported as samples/s.
+not depend on the weights) unless ``--checkpoint`` names trained ones, timed at their own image size.
+``--train-compare`` times one AdamW training step (forward, backward, step) of our ACT against lerobot's
+ACTPolicy with the same backbone, width, layers, chunk size, image size and batch size on the same
+synthetic batch (model only: no data loading), reported as samples/s.
 """
 
 from __future__ import annotations
