@@ -30,6 +30,8 @@ kl_coef: 0.0
 epochs: 2
 minibatch_size: 64
 lr: 2.0e-05
+lr_decay_iterations: null
+lr_min_ratio: 0.0
 weight_decay: 0.0
 max_grad_norm: 1.0
 max_steps: null

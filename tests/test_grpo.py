@@ -23,6 +23,7 @@ from vla.train.grpo import (
     group_advantages,
     group_seed,
     informative_groups,
+    learning_rate,
     rollout_seed,
 )
 
@@ -91,6 +92,15 @@ def test_clipped_loss_matches_hand_computation():
     # at ratio 1 (the first minibatch of an iteration) the loss is -mean(A) and nothing is clipped
     loss, st = clipped_loss(logp_old.clone(), logp_old, torch.tensor([3.0]), mask)
     assert float(loss.detach()) == pytest.approx(-3.0) and st.clip_fraction == 0.0
+
+
+def test_learning_rate_schedule_is_linear_to_the_floor_then_held():
+    assert learning_rate(1e-4, 1, None) == 1e-4 and learning_rate(1e-4, 500, None) == 1e-4
+    # decay over 4 iterations to 0.2 lr: 1.0, 0.8, 0.6, 0.4 lr at iterations 1..4, 0.2 lr from 5 on
+    got = [learning_rate(1e-4, it, 4, 0.2) for it in range(1, 8)]
+    want = [1e-4, 0.8e-4, 0.6e-4, 0.4e-4, 0.2e-4, 0.2e-4, 0.2e-4]
+    assert np.allclose(got, want, rtol=0, atol=1e-12), got
+    assert learning_rate(1e-4, 3, 2) == 0.0  # min_ratio 0: decayed to zero
 
 
 def test_seeds_are_deterministic_and_disjoint_from_eval_defaults():
@@ -207,10 +217,12 @@ def test_grpo_iterations_update_weights_write_loadable_checkpoints_and_resume(tm
 
     src = make_token_checkpoint(tmp_path / "tok")
     out = tmp_path / "grpo"
-    proc = ok(vla("grpo", f"checkpoint={src}", f"out={out}", "iterations=2", *RUN))
+    sched = ["lr=2e-5", "lr_decay_iterations=1", "lr_min_ratio=0.5"]  # 2e-5 at iteration 1, then 1e-5
+    proc = ok(vla("grpo", f"checkpoint={src}", f"out={out}", "iterations=2", *sched, *RUN))
     assert "mean_groups_kept" in proc.stdout  # the summary table
     rows = [json.loads(x) for x in (out / "metrics.jsonl").read_text().splitlines()]
     assert [r["iteration"] for r in rows] == [1, 2]
+    assert [r["lr"] for r in rows] == pytest.approx([2e-5, 1e-5])
     r = rows[0]
     assert set(r) >= {
         "iteration",
@@ -263,7 +275,7 @@ def test_grpo_iterations_update_weights_write_loadable_checkpoints_and_resume(tm
     shutil.rmtree(cut / "checkpoints" / "000002")
     (cut / "checkpoints" / "last").unlink()
     (cut / "checkpoints" / "last").symlink_to("000001")
-    ok(vla("grpo", f"checkpoint={src}", f"out={cut}", "iterations=2", "resume=true", *RUN))
+    ok(vla("grpo", f"checkpoint={src}", f"out={cut}", "iterations=2", "resume=true", *sched, *RUN))
     a, b = _weights(out / "checkpoints" / "000002"), _weights(cut / "checkpoints" / "000002")
     assert all(torch.equal(a[k], b[k]) for k in a)
     rb = [json.loads(x) for x in (cut / "metrics.jsonl").read_text().splitlines()]
@@ -295,3 +307,11 @@ def test_grpo_config_errors_are_one_line(tmp_path):
         vla("grpo", f"checkpoint={tmp_path / 'x'}", "loss_agg=sequence", f"out={tmp_path / 'o'}")
     )
     assert "unknown loss_agg 'sequence'" in line and "rollout" in line
+    line = one_error_line(
+        vla("grpo", f"checkpoint={tmp_path / 'x'}", "lr_decay_iterations=0", f"out={tmp_path / 'o'}")
+    )
+    assert "lr_decay_iterations must be >= 1" in line
+    line = one_error_line(
+        vla("grpo", f"checkpoint={tmp_path / 'x'}", "lr_min_ratio=2", f"out={tmp_path / 'o'}")
+    )
+    assert "lr_min_ratio must be in [0, 1]" in line

@@ -44,9 +44,12 @@ class GRPOConfig(SceneStageConfig):
     long failed rollout outweigh a short success). kl_coef: weight of the k3
     KL(current || initial) penalty (0: reported only). epochs: optimizer passes over each batch;
     minibatch_size: chunks per optimizer step; lr, weight_decay (AdamW), max_grad_norm.
-    max_steps: cap on control steps per rollout (null: the task's max_seconds). executor: the chunk
-    executor (receding by default). workers: rollout processes; threads: torch threads per worker;
-    device: the learner's torch device. wandb: logging; progress: rich bars."""
+    lr_decay_iterations: D > 0 decays the learning rate linearly from ``lr`` at iteration 1 to
+    ``lr_min_ratio`` x ``lr`` at iteration D + 1 and holds it there (null: constant ``lr``); see
+    :func:`vla.train.grpo.learning_rate`. max_steps: cap on control steps per rollout (null: the task's
+    max_seconds). executor: the chunk executor (receding by default). workers: rollout processes;
+    threads: torch threads per worker; device: the learner's torch device. wandb: logging; progress: rich
+    bars."""
 
     checkpoint: str = ""
     out: str = "runs/grpo"
@@ -65,6 +68,8 @@ class GRPOConfig(SceneStageConfig):
     epochs: int = 2
     minibatch_size: int = 64
     lr: float = 2e-5
+    lr_decay_iterations: int | None = None
+    lr_min_ratio: float = 0.0
     weight_decay: float = 0.0
     max_grad_norm: float = 1.0
     max_steps: int | None = None
@@ -111,6 +116,12 @@ class GRPOConfig(SceneStageConfig):
             or self.weight_decay < 0
         ):
             raise ConfigError("need kl_coef >= 0, eps > 0, lr > 0, max_grad_norm > 0 and weight_decay >= 0")
+        if self.lr_decay_iterations is not None and int(self.lr_decay_iterations) < 1:
+            raise ConfigError(
+                f"lr_decay_iterations must be >= 1 (null: constant lr), got {self.lr_decay_iterations}"
+            )
+        if not 0.0 <= float(self.lr_min_ratio) <= 1.0:
+            raise ConfigError(f"lr_min_ratio must be in [0, 1] (a fraction of lr), got {self.lr_min_ratio}")
         if self.max_steps is not None and int(self.max_steps) < 1:
             raise ConfigError(f"max_steps must be >= 1 (or null), got {self.max_steps}")
         if self.overwrite and self.resume:

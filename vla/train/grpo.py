@@ -17,7 +17,8 @@ One iteration (``vla grpo``):
    GRPO's 1/|o_i| form: every rollout weighs its advantage whatever its length) or over all executed
    tokens (``loss_agg=token``, DAPO's form, where a failed rollout that runs to the step limit outweighs
    a short success and the net push-down on sampled tokens flattens the policy), plus
-   ``kl_coef`` x KL(current || frozen initial policy) (k3 estimator); AdamW, gradient-norm clipping.
+   ``kl_coef`` x KL(current || frozen initial policy) (k3 estimator); AdamW, gradient-norm clipping, the
+   learning rate constant or decayed linearly over ``lr_decay_iterations`` (:func:`learning_rate`).
 4. Save a checkpoint (same layout as ``vla train``: ``<out>/checkpoints/<iteration:06d>`` + ``last``; eval
    loads it) with the optimizer + RNG state; append a line to ``<out>/metrics.jsonl``.
 
@@ -67,6 +68,16 @@ def rollout_seed(seed: int, iteration: int, group: int, member: int) -> int:
 
 # ----------------------------------------------------------------------------------------------------
 # advantages, filtering, loss
+
+
+def learning_rate(lr: float, iteration: int, decay_iterations: int | None, min_ratio: float = 0.0) -> float:
+    """The learning rate of GRPO ``iteration`` (1-based): ``lr`` when ``decay_iterations`` is None, else
+    linear from ``lr`` at iteration 1 to ``min_ratio * lr`` at iteration ``decay_iterations + 1``, held
+    there. A function of the iteration alone, so a resumed run continues the same schedule."""
+    if decay_iterations is None:
+        return float(lr)
+    frac = min(1.0, max(0, int(iteration) - 1) / int(decay_iterations))
+    return float(lr) * (1.0 - (1.0 - float(min_ratio)) * frac)
 
 
 def group_advantages(rewards: np.ndarray, eps: float = 1e-6) -> np.ndarray:
@@ -436,8 +447,14 @@ class GRPOTrainer:
         return IterationRollouts(results, kept, advs, q_next, n_kept)
 
     # ------------------------------------------------------------------ update
+    def learning_rate(self, iteration: int) -> float:
+        """The learning rate of 0-based ``iteration`` (row ``iteration + 1``), per ``learning_rate``."""
+        cfg = self.cfg
+        return learning_rate(cfg.lr, iteration + 1, cfg.lr_decay_iterations, cfg.lr_min_ratio)
+
     def update(self, batch: ChunkBatch, iteration: int) -> dict[str, float]:
-        """``epochs`` passes of minibatch clipped-loss updates; returns averaged statistics."""
+        """``epochs`` passes of minibatch clipped-loss updates at the scheduled learning rate of 0-based
+        ``iteration``; returns averaged statistics."""
         from vla.policies.base import collate_observations
 
         cfg = self.cfg
@@ -461,6 +478,8 @@ class GRPOTrainer:
                 parts.append(self.ref.log_probs(obs_batch(idx), tok, cfg.temperature))
         ref_lp = torch.cat(parts)
         weights = torch.from_numpy(batch.weights(cfg.loss_agg))
+        for group in self.optimizer.param_groups:
+            group["lr"] = self.learning_rate(iteration)
         gen = torch.Generator().manual_seed(mix_seed(cfg.seed, iteration, 3))
         count = 0
         for _epoch in range(cfg.epochs):
@@ -555,6 +574,7 @@ class GRPOTrainer:
                         "loss": upd["loss"],
                         "grad_norm": upd["grad_norm"],
                         "updates": upd["updates"],
+                        "lr": self.learning_rate(it),
                     }
                     weights = self.save(it + 1, row)
                     row["seconds"] = time.perf_counter() - t0
