@@ -20,6 +20,9 @@
 # that run selects iteration 40 (validation 52/100), test 57/100 (+21). A second run, seed=1, 79 iterations
 # in 90 min: validation 41, 43, 51, 51, 42, 40, 29, 48 at iterations 10..70 and 79; the selected iteration
 # 30 scores 50/100 on the test seeds (+14).
+# Session 9, planned and committed before the run (rule unchanged: validation selection): seed=2, the same
+# settings plus lr_decay_iterations=60 lr_min_ratio=0.1 (both runs above peaked at iterations 30-40),
+# into data/experiments/grpo_dart_cup/bench_decay_seed2.
 name: grpo_dart_cup
 root: data/experiments/grpo_dart_cup
 stages:
