@@ -325,3 +325,47 @@ def test_policy_factories_outside_vla_are_refused():
     assert str(info.value).startswith("episode 0 (task pick_red_cup, seed 10) failed")
     with pytest.raises(ConfigError, match="only vla code"):
         _spec(handler="builtins:print")
+
+
+class SeeingWavePolicy(HomeWavePolicy):
+    """Test input: :class:`HomeWavePolicy` that keeps a copy of every observation it is given."""
+
+    def __init__(self, home: np.ndarray, k: int = 5) -> None:
+        super().__init__(home, k)
+        self.seen: list[dict] = []
+
+    def predict_chunk(self, obs):
+        self.seen.append({k: np.array(v, copy=True) for k, v in obs.items() if k != TASK})
+        return super().predict_chunk(obs)
+
+
+def test_cameras_render_only_for_the_policy_calls(env):
+    """Between the calls of a receding chunk the env renders nothing; the policy sees the same images
+    and the episode is the same as when every frame is recorded (rendered)."""
+    from vla.sim.tasks import load_task
+
+    task = load_task("pick_red_cup")
+
+    def once(record: bool):
+        policy = SeeingWavePolicy(env.home_posture, k=5)
+        env.renderer.reset_timings()
+        r = run_episode(env, policy, RecedingExecutor(5), seed=2, task=task, record=record, max_steps=12)
+        return r, policy.seen, env.renderer.timings["frames"]
+
+    lazy, seen_lazy, frames_lazy = once(False)
+    full, seen_full, frames_full = once(True)
+    assert lazy.policy_calls == full.policy_calls == 3  # steps 0, 5 and 10
+    cams = len(env.cameras)
+    assert frames_lazy == 3 * cams  # the reset observation and the two re-plan steps
+    assert frames_full == 13 * cams  # reset + every one of the 12 steps
+    for a, b in zip(seen_lazy, seen_full, strict=True):
+        assert set(a) == set(b) == {OBS_HEAD, OBS_WRIST, OBS_STATE}
+        for key in a:
+            np.testing.assert_array_equal(a[key], b[key])
+    ra, rb = lazy.row(), full.row()
+    ra.pop("timings"), rb.pop("timings")
+    assert ra == rb
+    # the ensemble executor queries every step, so every step is rendered
+    env.renderer.reset_timings()
+    run_episode(env, HomeWavePolicy(env.home_posture), EnsembleExecutor(0.1), 2, task, max_steps=4)
+    assert env.renderer.timings["frames"] == 5 * cams

@@ -171,6 +171,11 @@ class ChunkExecutor:
         """The (31,) float32 action (radians) for the current control step; advances the step counter."""
         raise NotImplementedError
 
+    def queries_next(self) -> bool:
+        """Whether the next :meth:`act` calls the policy, so its observation must be complete (images
+        included). The episode loop renders the cameras only for such steps unless it records frames."""
+        return True
+
 
 class RecedingExecutor(ChunkExecutor):
     """Execute the first r rows of each chunk, then re-plan (r = None: the whole chunk)."""
@@ -211,6 +216,9 @@ class RecedingExecutor(ChunkExecutor):
         self._offset += 1
         self.step += 1
         return action
+
+    def queries_next(self) -> bool:
+        return self._chunk is None or self._offset >= self._r
 
 
 class EnsembleExecutor(ChunkExecutor):

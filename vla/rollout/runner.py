@@ -5,6 +5,11 @@ An environment (``vla.sim.env.G1TableEnv`` or anything with its ``reset``/``step
 chunk executor. The loop: ``env.reset(seed, task)``, ``policy.reset(...)``, ``executor.reset()``, then
 ``action = executor.act(obs, policy)``, ``env.step(action)`` until terminated or truncated.
 
+The cameras are rendered only for the observations the policy reads: with an env whose ``step`` takes
+``render`` (``G1TableEnv``), a step after which the executor will not query the policy
+(``executor.queries_next()`` is False, e.g. inside a receding chunk) returns the state alone, unless the
+episode records its frames. Physics and the policy's inputs are the same either way.
+
 Frame t of a recorded episode holds the observation at control step t and the action commanded from it
 (what ``vla.data.episodes.Episode`` stores).
 """
@@ -100,6 +105,15 @@ def _reset_takes_seed(cls: type) -> bool:
     except (TypeError, ValueError):
         return False
     return "seed" in params or any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values())
+
+
+@functools.lru_cache(maxsize=64)
+def _step_takes_render(cls: type) -> bool:
+    try:
+        params = inspect.signature(cls.step).parameters
+    except (TypeError, ValueError):
+        return False
+    return "render" in params
 
 
 def reset_policy(policy: Policy, seed: int) -> None:
@@ -211,6 +225,7 @@ def run_episode(
     t_policy += time.perf_counter() - t0
 
     frames = _Frames(limit) if record else None
+    lazy_render = _step_takes_render(type(env))
     info: dict[str, Any] = {}
     steps = 0
     success = False
@@ -223,7 +238,11 @@ def run_episode(
         t1 = time.perf_counter()
         if frames is not None:
             frames.add(obs, action, None if action_noise is None else executed)
-        obs, _reward, terminated, truncated, info = env.step(executed)
+        if lazy_render:  # images only where the policy will read them (or frames are recorded)
+            step = env.step(executed, render=record or executor.queries_next())
+        else:
+            step = env.step(executed)
+        obs, _reward, terminated, truncated, info = step
         t_env += time.perf_counter() - t1
         t_policy += t1 - t0
         steps += 1
