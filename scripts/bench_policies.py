@@ -4,10 +4,14 @@
     .venv/bin/python scripts/bench_policies.py --sizes 64 --iters 300 --threads 1 2 --out bench/policies.json
     .venv/bin/python scripts/bench_policies.py --train-compare      # + ACT train step vs lerobot's ACTPolicy
     .venv/bin/python scripts/bench_policies.py --checkpoint runs/token --threads 1   # a trained checkpoint
+    .venv/bin/python scripts/bench_policies.py --policies token --sizes 64 --loop 10   # + inside the loop
 
 Latency is wall time of ``LearnedPolicy.predict_chunk`` (numpy observation in, (k, 31) radians out: the call
-eval and grpo make every re-plan) on random images, after warm-up. The policies are untrained (latency does
-not depend on the weights) unless ``--checkpoint`` names trained ones, timed at their own image size.
+eval and grpo make every re-plan) on random images, after warm-up; with ``--loop K`` also inside a closed
+loop of the real env (K steps between calls, the cameras rendered on the last: what eval does with
+``executor.replan_interval=K``), where the rendering between calls slows every call. The policies are
+untrained (latency does not depend on the weights) unless ``--checkpoint`` names trained ones, timed at
+their own image size.
 ``--train-compare`` times one AdamW training step (forward, backward, step) of our ACT against lerobot's
 ACTPolicy with the same backbone, width, layers, chunk size, image size and batch size on the same
 synthetic batch (model only: no data loading), reported as samples/s.
@@ -80,6 +84,49 @@ def latency_ms(policy: LearnedPolicy, size: int, iters: int, warmup: int) -> dic
     return {**_percentiles(wall), "cpu_p50": statistics.median(cpu)}
 
 
+def loop_latency_ms(
+    policies: dict[str, LearnedPolicy], env, steps: int, iters: int, warmup: int, blocks: int = 4
+) -> dict:
+    """p50/p95 (ms) of each policy's predict_chunk inside a closed loop, by label.
+
+    Between two calls the real env (``G1TableEnv``) takes ``steps`` control steps with the home posture,
+    its cameras rendered only on the last one: what ``run_episode`` does for a receding executor with
+    r = ``steps``. The call gets the env's own observation. The policies take turns in ``blocks`` blocks
+    of ``iters / blocks`` calls, so a drift of the machine's speed hits them alike.
+    """
+    from vla.keys import TASK as _TASK
+
+    obs = env.reset(0)
+    home = env.home_posture
+
+    def call(policy: LearnedPolicy) -> float:
+        nonlocal obs
+        for i in range(steps):
+            obs, _r, done, trunc, _info = env.step(home, render=i == steps - 1)
+            if done or trunc:
+                obs = env.reset(0)
+        obs[_TASK] = env.instruction
+        t = time.perf_counter()
+        policy.predict_chunk(obs)
+        return (time.perf_counter() - t) * 1e3
+
+    ms: dict[str, list[float]] = {label: [] for label in policies}
+    for policy in policies.values():
+        for _ in range(warmup):
+            call(policy)
+    for _ in range(blocks):
+        for label, policy in policies.items():
+            ms[label] += [call(policy) for _ in range(max(1, iters // blocks))]
+    return {label: _percentiles(v) for label, v in ms.items()}
+
+
+def _loop_env(size: int, cameras: tuple[str, ...]):
+    from vla.sim.config import SimConfig
+    from vla.sim.env import G1TableEnv
+
+    return G1TableEnv(SimConfig(image_size=size, cameras=list(cameras)))
+
+
 def _models(args):
     """(label, image size, fp32 model) for each policy config x size, or the ``--checkpoint`` models at
     their own image size."""
@@ -119,6 +166,17 @@ def bench_latency(args) -> list[dict]:
             if "int8" in res:
                 row["int8_speedup_p50"] = res["fp32"]["p50"] / res["int8"]["p50"]
                 row["int8_speedup_cpu_p50"] = res["fp32"]["cpu_p50"] / res["int8"]["cpu_p50"]
+            if args.loop:
+                env = _loop_env(size, tuple(model.features.cameras))
+                torch.set_num_threads(threads)
+                pols = {label: LearnedPolicy(m, num_threads=threads) for label, m in variants}
+                loop = loop_latency_ms(pols, env, args.loop, args.iters, args.warmup)
+                env.close()
+                row["loop_steps"] = args.loop
+                for label, r in loop.items():
+                    row.update({f"{label}_loop_p50_ms": r["p50"], f"{label}_loop_p95_ms": r["p95"]})
+                if "int8" in loop:
+                    row["int8_speedup_loop_p50"] = loop["fp32"]["p50"] / loop["int8"]["p50"]
             rows.append(row)
             print(json.dumps(row), flush=True)
     return rows
@@ -322,6 +380,14 @@ def main() -> None:
         default=[],
         help="time these trained checkpoints (run or step dirs) instead of untrained --policies x --sizes",
     )
+    p.add_argument(
+        "--loop",
+        type=int,
+        default=0,
+        metavar="K",
+        help="also time the calls inside a closed loop: K env steps between calls, the last one rendered "
+        "(run_episode with a receding executor, r = K)",
+    )
     p.add_argument("--no-latency", action="store_true")
     p.add_argument("--train-compare", action="store_true")
     p.add_argument(
@@ -394,6 +460,22 @@ def main() -> None:
                 f"{r.get('int8_speedup_cpu_p50', nan):.2f}",
             )
         console.print(t)
+        if args.loop:
+            t = Table(title=f"In the loop ({args.loop} env steps between calls, the last rendered), ms")
+            for c in ("policy", "image", "thr", "fp32 p50", "fp32 p95", "int8 p50", "int8 p95", "int8 x"):
+                t.add_column(c, justify="right")
+            for r in rows:
+                t.add_row(
+                    r["policy"],
+                    str(r["image_size"]),
+                    str(r["threads"]),
+                    f"{r['fp32_loop_p50_ms']:.2f}",
+                    f"{r['fp32_loop_p95_ms']:.2f}",
+                    f"{r.get('int8_loop_p50_ms', nan):.2f}",
+                    f"{r.get('int8_loop_p95_ms', nan):.2f}",
+                    f"{r.get('int8_speedup_loop_p50', nan):.2f}",
+                )
+            console.print(t)
     if args.lerobot_latency:
         r = result["lerobot_latency"] = bench_lerobot_latency(args)
         t = Table(
