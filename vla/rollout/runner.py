@@ -99,26 +99,18 @@ class EpisodeResult:
 
 
 @functools.lru_cache(maxsize=64)
-def _reset_takes_seed(cls: type) -> bool:
+def _takes_keyword(cls: type, method: str, name: str) -> bool:
+    """Whether ``cls.<method>`` accepts the keyword argument ``name`` (by name or ``**kwargs``)."""
     try:
-        params = inspect.signature(cls.reset).parameters
-    except (TypeError, ValueError):
+        params = inspect.signature(getattr(cls, method)).parameters
+    except (AttributeError, TypeError, ValueError):
         return False
-    return "seed" in params or any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values())
-
-
-@functools.lru_cache(maxsize=64)
-def _step_takes_render(cls: type) -> bool:
-    try:
-        params = inspect.signature(cls.step).parameters
-    except (TypeError, ValueError):
-        return False
-    return "render" in params
+    return name in params or any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values())
 
 
 def reset_policy(policy: Policy, seed: int) -> None:
     """``policy.reset(seed=seed)`` if its ``reset`` takes a seed (the expert), else ``policy.reset()``."""
-    if _reset_takes_seed(type(policy)):
+    if _takes_keyword(type(policy), "reset", "seed"):
         policy.reset(seed=seed)
     else:
         policy.reset()
@@ -225,7 +217,7 @@ def run_episode(
     t_policy += time.perf_counter() - t0
 
     frames = _Frames(limit) if record else None
-    lazy_render = _step_takes_render(type(env))
+    lazy_render = _takes_keyword(type(env), "step", "render")
     info: dict[str, Any] = {}
     steps = 0
     success = False
