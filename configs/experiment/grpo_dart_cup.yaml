@@ -22,7 +22,10 @@
 # 30 scores 50/100 on the test seeds (+14).
 # Session 9, planned and committed before the run (rule unchanged: validation selection): seed=2, the same
 # settings plus lr_decay_iterations=60 lr_min_ratio=0.1 (both runs above peaked at iterations 30-40),
-# into data/experiments/grpo_dart_cup/bench_decay_seed2.
+# into data/experiments/grpo_dart_cup/bench_decay_seed2. Measured on that machine (BC start 47/100 test,
+# 40/100 validation): 91 iterations in 90 min (the 91st finished after the stop signal); test 48, 50, 51,
+# 50, 48, 59, 52, 61, 57/100 at iterations 10..90 and 55/100 at 91; validation 48, 45, 55, 48, 47, 42, 53,
+# 50, 51, 61. Selected: iteration 91, test 55/100 (+8). Without the 91st: iteration 30, 51/100 (+4).
 name: grpo_dart_cup
 root: data/experiments/grpo_dart_cup
 stages:
