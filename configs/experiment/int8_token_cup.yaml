@@ -12,6 +12,9 @@
 # Session 8: this checkpoint alone (scripts/bench_policies.py --checkpoint data/experiments/int8_token/token
 # --threads 1 --iters 500): 8.24 -> 5.14 ms (1.60x). Evals with workers=1: p50 10.88 -> 7.63 ms and 11.73 ->
 # 7.99 ms (1.43x, 1.47x), the same 8 and 7 successes.
+# Session 9 (another machine; the episode loop now renders only the observations the policy reads), a
+# 300-update token checkpoint, evals with workers=1 threads=1: p50 12.23 -> 9.07 ms (1.35x); the int8 calls
+# slow from 8.5 ms in the first episodes to 9.7+ ms in the last (float32 flat at 11.4-12.6 ms).
 name: int8_token_cup
 root: data/experiments/int8_token
 stages:
