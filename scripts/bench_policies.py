@@ -24,6 +24,7 @@ import json
 import os
 import statistics
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -94,8 +95,6 @@ def loop_latency_ms(
     r = ``steps``. The call gets the env's own observation. The policies take turns in ``blocks`` blocks
     of ``iters / blocks`` calls, so a drift of the machine's speed hits them alike.
     """
-    from vla.keys import TASK as _TASK
-
     obs = env.reset(0)
     home = env.home_posture
 
@@ -105,7 +104,6 @@ def loop_latency_ms(
             obs, _r, done, trunc, _info = env.step(home, render=i == steps - 1)
             if done or trunc:
                 obs = env.reset(0)
-        obs[_TASK] = env.instruction
         t = time.perf_counter()
         policy.predict_chunk(obs)
         return (time.perf_counter() - t) * 1e3
@@ -146,14 +144,14 @@ def _models(args):
 
 def bench_latency(args) -> list[dict]:
     rows = []
+    envs: dict = {}  # --loop: one env per image size and cameras
     for name, size, model in _models(args):
         variants = [("fp32", model)]
         if not args.no_int8:
             variants.append(("int8", quantize_dynamic_int8(model)))
         for threads in args.threads:
-            res = {}
-            for label, m in variants:
-                res[label] = latency_ms(LearnedPolicy(m, num_threads=threads), size, args.iters, args.warmup)
+            pols = {label: LearnedPolicy(m, num_threads=threads) for label, m in variants}
+            res = {label: latency_ms(p, size, args.iters, args.warmup) for label, p in pols.items()}
             row = {"policy": name, "image_size": size, "threads": threads, "params": model.num_params()}
             for label, r in res.items():
                 row.update(
@@ -167,11 +165,9 @@ def bench_latency(args) -> list[dict]:
                 row["int8_speedup_p50"] = res["fp32"]["p50"] / res["int8"]["p50"]
                 row["int8_speedup_cpu_p50"] = res["fp32"]["cpu_p50"] / res["int8"]["cpu_p50"]
             if args.loop:
-                env = _loop_env(size, tuple(model.features.cameras))
-                torch.set_num_threads(threads)
-                pols = {label: LearnedPolicy(m, num_threads=threads) for label, m in variants}
+                key = (size, tuple(model.features.cameras))
+                env = envs[key] if key in envs else envs.setdefault(key, _loop_env(*key))
                 loop = loop_latency_ms(pols, env, args.loop, args.iters, args.warmup)
-                env.close()
                 row["loop_steps"] = args.loop
                 for label, r in loop.items():
                     row.update({f"{label}_loop_p50_ms": r["p50"], f"{label}_loop_p95_ms": r["p95"]})
@@ -179,7 +175,24 @@ def bench_latency(args) -> list[dict]:
                     row["int8_speedup_loop_p50"] = loop["fp32"]["p50"] / loop["int8"]["p50"]
             rows.append(row)
             print(json.dumps(row), flush=True)
+    for env in envs.values():
+        env.close()
     return rows
+
+
+def latency_table(title: str, rows: list[dict], columns: list[tuple[str, str | Callable[[dict], str]]]):
+    """A rich table of ``bench_latency`` rows: policy, image size and threads, then one column per
+    (header, row key) with the value at 2 decimals (nan where the row has none; a callable formats the
+    row itself)."""
+    from rich.table import Table
+
+    t = Table(title=title)
+    for c in ("policy", "image", "thr", *(h for h, _ in columns)):
+        t.add_column(c, justify="right")
+    for r in rows:
+        cells = [k(r) if callable(k) else f"{r.get(k, float('nan')):.2f}" for _, k in columns]
+        t.add_row(r["policy"], str(r["image_size"]), str(r["threads"]), *cells)
+    return t
 
 
 def synthetic_batch(b: int, k: int, size: int) -> dict:
@@ -426,56 +439,30 @@ def main() -> None:
     console = Console()
     if not args.no_latency:
         rows = result["latency"] = bench_latency(args)
-        t = Table(title="Batch-1 CPU inference latency, ms (LearnedPolicy.predict_chunk)")
-        cols = (
-            "policy",
-            "image",
-            "thr",
-            "params",
-            "fp32 p50",
-            "fp32 p95",
-            "fp32 cpu p50",
-            "int8 p50",
-            "int8 p95",
-            "int8 cpu p50",
-            "int8 x (wall)",
-            "int8 x (cpu)",
+        columns = [
+            ("params", lambda r: f"{r['params'] / 1e6:.2f}M"),
+            ("fp32 p50", "fp32_p50_ms"),
+            ("fp32 p95", "fp32_p95_ms"),
+            ("fp32 cpu p50", "fp32_cpu_p50_ms"),
+            ("int8 p50", "int8_p50_ms"),
+            ("int8 p95", "int8_p95_ms"),
+            ("int8 cpu p50", "int8_cpu_p50_ms"),
+            ("int8 x (wall)", "int8_speedup_p50"),
+            ("int8 x (cpu)", "int8_speedup_cpu_p50"),
+        ]
+        console.print(
+            latency_table("Batch-1 CPU inference latency, ms (LearnedPolicy.predict_chunk)", rows, columns)
         )
-        for c in cols:
-            t.add_column(c, justify="right")
-        nan = float("nan")
-        for r in rows:
-            t.add_row(
-                r["policy"],
-                str(r["image_size"]),
-                str(r["threads"]),
-                f"{r['params'] / 1e6:.2f}M",
-                f"{r['fp32_p50_ms']:.2f}",
-                f"{r['fp32_p95_ms']:.2f}",
-                f"{r['fp32_cpu_p50_ms']:.2f}",
-                f"{r.get('int8_p50_ms', nan):.2f}",
-                f"{r.get('int8_p95_ms', nan):.2f}",
-                f"{r.get('int8_cpu_p50_ms', nan):.2f}",
-                f"{r.get('int8_speedup_p50', nan):.2f}",
-                f"{r.get('int8_speedup_cpu_p50', nan):.2f}",
-            )
-        console.print(t)
         if args.loop:
-            t = Table(title=f"In the loop ({args.loop} env steps between calls, the last rendered), ms")
-            for c in ("policy", "image", "thr", "fp32 p50", "fp32 p95", "int8 p50", "int8 p95", "int8 x"):
-                t.add_column(c, justify="right")
-            for r in rows:
-                t.add_row(
-                    r["policy"],
-                    str(r["image_size"]),
-                    str(r["threads"]),
-                    f"{r['fp32_loop_p50_ms']:.2f}",
-                    f"{r['fp32_loop_p95_ms']:.2f}",
-                    f"{r.get('int8_loop_p50_ms', nan):.2f}",
-                    f"{r.get('int8_loop_p95_ms', nan):.2f}",
-                    f"{r.get('int8_speedup_loop_p50', nan):.2f}",
-                )
-            console.print(t)
+            columns = [
+                ("fp32 p50", "fp32_loop_p50_ms"),
+                ("fp32 p95", "fp32_loop_p95_ms"),
+                ("int8 p50", "int8_loop_p50_ms"),
+                ("int8 p95", "int8_loop_p95_ms"),
+                ("int8 x", "int8_speedup_loop_p50"),
+            ]
+            title = f"In the loop ({args.loop} env steps between calls, the last rendered), ms"
+            console.print(latency_table(title, rows, columns))
     if args.lerobot_latency:
         r = result["lerobot_latency"] = bench_lerobot_latency(args)
         t = Table(
