@@ -14,7 +14,8 @@ Steps (each a real CLI run, so the numbers are what a user gets):
 3. ``vla eval`` (same seeds, greedy) of every ``--eval-every``-th iteration's checkpoint and the last one
    (an eval already finished in ``<out>`` for the same checkpoint and seeds is reused).
 4. With ``--val-seed V``: the BC checkpoint and every checkpoint of step 3 are also evaluated on the
-   validation seeds V.. (``<out>/val_*``; disjoint from the test seeds and GRPO's), and the checkpoint
+   validation seeds V.. (``--val-episodes`` of them, default ``--episodes``; ``<out>/val_*``; disjoint
+   from the test seeds and GRPO's), and the checkpoint
    with the best validation success is selected (early stopping, ties to the earliest iteration): its
    test success is the reported result (``summary.json: selected``). ``--eval-only`` runs steps 1, 3 and 4
    over the finished run in ``--out`` without training.
@@ -69,15 +70,24 @@ def run(cmd: list[str], limit_s: float | None = None) -> tuple[int, float]:
     return proc.returncode, time.perf_counter() - t0
 
 
+def _episodes(args: argparse.Namespace, seed: int | None) -> int:
+    """Episodes of an eval on seeds ``seed``..: ``--val-episodes`` on the validation seeds, else
+    ``--episodes``."""
+    if seed is not None and seed == args.val_seed and args.val_episodes is not None:
+        return args.val_episodes
+    return args.episodes
+
+
 def evaluate(ckpt: Path, out: Path, args: argparse.Namespace, seed: int | None = None) -> dict:
     """Greedy ``vla eval`` of ``ckpt`` into ``out`` on seeds ``seed``.. (default ``--eval-seed``)."""
+    episodes = _episodes(args, seed)
     seed = args.eval_seed if seed is None else seed
     cmd = [
         *VLA,
         "eval",
         f"checkpoint={ckpt}",
         f"task={args.task}",
-        f"episodes={args.episodes}",
+        f"episodes={episodes}",
         f"seed={seed}",
         f"workers={args.workers}",
         f"out={out}",
@@ -110,11 +120,11 @@ def _reused(ckpt: Path, done: Path, m: dict, args: argparse.Namespace) -> dict:
 
 def _same_eval(m: dict, ckpt: Path, args: argparse.Namespace, seed: int | None = None) -> bool:
     """Whether eval metrics ``m`` are of ``ckpt`` on seeds ``seed``.. (default ``--eval-seed``) and this
-    run's episode count."""
+    run's episode count for those seeds."""
     cfg = m.get("config", {})
     return (
         cfg.get("seed") == (args.eval_seed if seed is None else seed)
-        and cfg.get("episodes") == args.episodes
+        and cfg.get("episodes") == _episodes(args, seed)
         and Path(ROOT, str(cfg.get("checkpoint"))).resolve() == Path(ROOT, ckpt).resolve()
     )
 
@@ -203,6 +213,12 @@ def main() -> None:
         "the selected checkpoint's --eval-seed success is the reported result",
     )
     ap.add_argument(
+        "--val-episodes",
+        type=int,
+        default=None,
+        help="validation episodes per checkpoint (default: --episodes); more make the selection less noisy",
+    )
+    ap.add_argument(
         "--eval-only",
         action="store_true",
         help="run no GRPO: evaluate the finished run in --out (its summary.json) again, e.g. with --val-seed",
@@ -227,8 +243,14 @@ def main() -> None:
     earlier_evals: dict[int, dict] = {}
     if args.resume and args.eval_only:
         raise SystemExit("--resume and --eval-only exclude each other: pick one")
-    if args.val_seed is not None and abs(args.val_seed - args.eval_seed) < args.episodes:
-        raise SystemExit(f"--val-seed {args.val_seed} overlaps the test seeds from {args.eval_seed}")
+    if args.val_seed is not None:
+        n_val = _episodes(args, args.val_seed)
+        lo, hi = sorted([(args.eval_seed, args.episodes), (args.val_seed, n_val)])
+        if lo[0] + lo[1] > hi[0]:
+            raise SystemExit(
+                f"--val-seed {args.val_seed} (--val-episodes {n_val}) overlaps the test seeds "
+                f"{args.eval_seed}..{args.eval_seed + args.episodes - 1}: pick validation seeds apart"
+            )
     if args.resume or args.eval_only:
         flag = "--resume" if args.resume else "--eval-only"
         prev = out / "summary.json"
@@ -305,9 +327,10 @@ def main() -> None:
     selected = None
     if vals:
         best = max(vals, key=lambda i: (vals[i]["successes"], -i))
+        n_val = _episodes(args, args.val_seed)
         selected = {
             "iteration": best,
-            "rule": f"best validation success on seeds {args.val_seed}..{args.val_seed + args.episodes - 1} "
+            "rule": f"best validation success on seeds {args.val_seed}..{args.val_seed + n_val - 1} "
             "among the evaluated checkpoints and the BC start (ties: the earliest)",
             "validation": vals[best],
             "test": evals[best],

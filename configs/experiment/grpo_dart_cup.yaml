@@ -26,6 +26,12 @@
 # 40/100 validation): 91 iterations in 90 min (the 91st finished after the stop signal); test 48, 50, 51,
 # 50, 48, 59, 52, 61, 57/100 at iterations 10..90 and 55/100 at 91; validation 48, 45, 55, 48, 47, 42, 53,
 # 50, 51, 61. Selected: iteration 91, test 55/100 (+8). Without the 91st: iteration 30, 51/100 (+4).
+# Session 10, planned and committed before the run: the three GRPO runs all ended near 50-60/100 whatever
+# their start (36, 36, 47), so this run starts from the same BC run's step-4000 checkpoint
+# (tiny_tokens/checkpoints/004000; step 8000 if its greedy test success lies outside 20-80/100). Run 1/2's
+# settings (constant lr 5e-5, kl_coef 0.1, T 0.4, 8 groups of 8), seed 3, 75 minutes, checkpoints selected
+# on 200 validation episodes (--val-episodes 200, seeds 200000..200199), into bench_step4000_seed3. The
+# gain is reported against that start, and the result is also set beside the fully trained BC (47/100).
 name: grpo_dart_cup
 root: data/experiments/grpo_dart_cup
 stages:
