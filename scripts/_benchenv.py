@@ -5,6 +5,7 @@ shared menagerie model when it is present). Call :func:`setup` before importing 
 from __future__ import annotations
 
 import os
+import platform
 import sys
 from pathlib import Path
 
@@ -24,3 +25,37 @@ def setup() -> Path:
     if "MENAGERIE_ROOT" not in os.environ and shared.is_dir():
         os.environ["MENAGERIE_ROOT"] = str(shared)
     return ROOT
+
+
+def _proc_field(path: str, key: str) -> str | None:
+    """The value of the first ``key: value`` line of a /proc file (None when absent or unreadable)."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            for line in f:
+                if line.startswith(key):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return None
+
+
+def machine() -> dict:
+    """The machine a benchmark ran on, for its results: CPU model, cores, memory (MiB), platform, the
+    versions of Python, torch and mujoco, CUDA availability, torch's intra-op threads and the load
+    average at the call (1, 5, 15 min). Call after :func:`setup`."""
+    import mujoco
+    import torch
+
+    mem = _proc_field("/proc/meminfo", "MemTotal")
+    return {
+        "cpu": _proc_field("/proc/cpuinfo", "model name") or platform.processor() or platform.machine(),
+        "cores": os.cpu_count(),
+        "memory_mib": int(mem.split()[0]) // 1024 if mem else None,
+        "platform": platform.platform(),
+        "python": platform.python_version(),
+        "torch": torch.__version__,
+        "mujoco": mujoco.__version__,
+        "cuda": torch.cuda.is_available(),
+        "torch_threads": int(os.environ.get("OMP_NUM_THREADS") or torch.get_num_threads()),
+        "loadavg": [round(x, 2) for x in os.getloadavg()],
+    }

@@ -17,14 +17,13 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
-from _benchenv import ROOT, setup
+from _benchenv import ROOT, machine, setup
 
 setup()
 PY = sys.executable
@@ -109,28 +108,6 @@ def sections(raw: Path, full: bool, scratch: Path) -> dict[str, list[str]]:
             f"out={scratch / 'eval'}",
             "overwrite=true",
         ],
-    }
-
-
-def machine() -> dict:
-    import torch
-
-    cpu = next(
-        (ln.split(":", 1)[1].strip() for ln in open("/proc/cpuinfo") if ln.startswith("model name")), "?"
-    )
-    mem = next((int(ln.split()[1]) // 1024 for ln in open("/proc/meminfo") if ln.startswith("MemTotal")), 0)
-    import mujoco
-
-    return {
-        "cpu": cpu,
-        "cores": os.cpu_count(),
-        "memory_mib": mem,
-        "platform": platform.platform(),
-        "python": platform.python_version(),
-        "torch": torch.__version__,
-        "mujoco": mujoco.__version__,
-        "cuda": torch.cuda.is_available(),
-        "loadavg": [round(x, 2) for x in os.getloadavg()],
     }
 
 

@@ -21,13 +21,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import platform
 import subprocess
 import sys
 import time
 from pathlib import Path
 
-from _benchenv import ROOT, setup  # noqa: E402
+from _benchenv import ROOT, machine, setup  # noqa: E402
 
 setup()
 
@@ -129,7 +128,7 @@ def main() -> None:
         "blocks": args.blocks,
         "threads": args.threads,
         "overrides": args.set,
-        "machine": {"cpu": platform.processor() or platform.machine(), "python": platform.python_version()},
+        "machine": machine(),
         "fp32": fp,
         "int8": q,
         "speedup_p50": fp["inference_ms_p50"] / q["inference_ms_p50"],

@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 import torch
 import yaml
-from _benchenv import ROOT, setup  # noqa: E402
+from _benchenv import ROOT, machine, setup  # noqa: E402
 
 setup()
 
@@ -427,14 +427,7 @@ def main() -> None:
     from rich.table import Table
 
     result = {
-        "machine": {
-            "cpus": os.cpu_count(),
-            "torch": torch.__version__,
-            "cpu": next(
-                (ln.split(":", 1)[1].strip() for ln in open("/proc/cpuinfo") if ln.startswith("model name")),
-                "?",
-            ),
-        }
+        "machine": machine(),
     }
     console = Console()
     if not args.no_latency:

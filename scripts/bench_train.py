@@ -32,7 +32,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import re
 import shutil
 import statistics
@@ -42,7 +41,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # scripts/: _benchenv, bench_convert
-from _benchenv import ROOT, setup  # noqa: E402
+from _benchenv import ROOT, machine, setup  # noqa: E402
 
 setup()
 
@@ -51,26 +50,6 @@ from rich.table import Table  # noqa: E402
 
 console = Console()
 BIN = Path(sys.executable).parent
-
-
-def machine() -> dict:
-    cpu = platform.processor()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    import torch
-
-    return {
-        "cpu": cpu,
-        "cores": os.cpu_count(),
-        "torch": torch.__version__,
-        "torch_threads": int(os.environ.get("OMP_NUM_THREADS") or torch.get_num_threads()),
-        "load_avg_start": os.getloadavg(),
-    }
 
 
 def ensure_dataset(args) -> Path:
@@ -305,7 +284,7 @@ def main() -> int:
                 dataset, args.work / f"cpu_{name}", name, [f"chunk_size={args.chunk}"], total, args.warmup,
                 args.policies_batch,
             )  # fmt: skip
-    results["machine"]["load_avg_end"] = os.getloadavg()
+    results["machine"]["loadavg_end"] = [round(x, 2) for x in os.getloadavg()]
 
     table = Table(
         title=f"train samples/s, matched ACT (resnet18, dim {args.dim}), {size[0]}x{size[1]} px, "
@@ -356,7 +335,7 @@ def main() -> int:
     )
     console.print(
         f"machine: {info['cpu']}, {info['cores']} cores, "
-        f"load {info['load_avg_start']} -> {results['machine']['load_avg_end']}"
+        f"load {info['loadavg']} -> {results['machine']['loadavg_end']}"
     )
     args.json.parent.mkdir(parents=True, exist_ok=True)
     args.json.write_text(json.dumps(results, indent=2) + "\n")
