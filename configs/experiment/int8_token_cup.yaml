@@ -15,6 +15,10 @@
 # Session 9 (another machine; the episode loop now renders only the observations the policy reads), a
 # 300-update token checkpoint, evals with workers=1 threads=1: p50 12.23 -> 9.07 ms (1.35x); the int8 calls
 # slow from 8.5 ms in the first episodes to 9.7+ ms in the last (float32 flat at 11.4-12.6 ms).
+# Session 10, the same machine and checkpoint, side by side (scripts/bench_int8_eval.py --checkpoint
+# data/experiments/int8_token/token_short --episodes 100 --blocks 4 --set sim.image_size=64: the precisions
+# take turns over 4 eval shards): p50 13.58 -> 9.23 ms (1.47x; 1.40-1.52x per shard), p95 16.00 -> 12.65 ms.
+# Single int8 evals of 30 episodes there had per-episode medians of 9 or 14 ms at random (machine noise).
 name: int8_token_cup
 root: data/experiments/int8_token
 stages:
