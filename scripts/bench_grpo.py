@@ -12,7 +12,8 @@ Steps (each a real CLI run, so the numbers are what a user gets):
 2. ``vla grpo`` from it for at most ``--iterations`` iterations and at most ``--minutes`` of wall time (the
    run is stopped with SIGINT at the limit; the last completed iteration's checkpoint stands).
 3. ``vla eval`` (same seeds, greedy) of every ``--eval-every``-th iteration's checkpoint and the last one
-   (an eval already finished in ``<out>`` for the same checkpoint and seeds is reused).
+   (an eval already finished in ``<out>`` for the same checkpoint and seeds is reused, the baseline's
+   and the validation evals' too).
 4. With ``--val-seed V``: the BC checkpoint and every checkpoint of step 3 are also evaluated on the
    validation seeds V.. (``--val-episodes`` of them, default ``--episodes``; ``<out>/val_*``; disjoint
    from the test seeds and GRPO's), and the checkpoint
@@ -270,7 +271,7 @@ def main() -> None:
     if args.baseline_eval is not None:
         base = read_eval(ckpt, args.baseline_eval, args)
     else:
-        base = evaluate(ckpt, out / "eval_bc", args)
+        base = eval_once(ckpt, out / "eval_bc", args)
     if not 0.2 <= base["success_rate"] <= 0.8:
         console.print(f"[yellow]baseline success {base['success_rate']:.2f} is outside [0.2, 0.8]")
 
