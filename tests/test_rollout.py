@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -303,6 +305,20 @@ def test_two_workers_match_in_process_and_are_reused(env):
         assert next(it).steps == 4
         it.close()
         assert all(not p.is_alive() and p.exitcode is not None for p in procs)
+
+
+def test_a_job_can_record_its_frames_alone():
+    """EpisodeJob.record overrides the spec's (eval records only its video episodes): the other episodes
+    keep no frames and are otherwise the same episodes."""
+    jobs = _jobs(2, steps=4)
+    jobs[1] = dataclasses.replace(jobs[1], record=True)
+    lean = {r.index: r for r in run_jobs(_spec(), jobs, workers=1, progress=False)}
+    full = {r.index: r for r in run_jobs(_spec(record=True), _jobs(2, steps=4), workers=1, progress=False)}
+    assert lean[0].actions is None and not lean[0].images
+    assert lean[1].images["head"].shape[0] == 4
+    np.testing.assert_array_equal(lean[1].images["head"], full[1].images["head"])
+    np.testing.assert_array_equal(lean[1].actions, full[1].actions)
+    assert lean[0].steps == full[0].steps and lean[0].success == full[0].success
 
 
 def test_worker_error_is_one_line_and_pool_stops():

@@ -111,8 +111,9 @@ class RolloutSpec:
 @dataclass
 class EpisodeJob:
     """One episode to run: ``index`` (its episode number in the run), ``seed`` (the env's), the single
-    ``task`` (None: the env's), an ``instruction`` override, a ``max_steps`` cap, a ``policy`` override
-    and ``policy_seed`` (the seed a seeded policy's ``reset`` gets; default ``seed``)."""
+    ``task`` (None: the env's), an ``instruction`` override, a ``max_steps`` cap, a ``policy`` override,
+    ``policy_seed`` (the seed a seeded policy's ``reset`` gets; default ``seed``) and ``record`` (keep this
+    episode's frames; None: the spec's ``record``)."""
 
     index: int
     seed: int
@@ -121,6 +122,7 @@ class EpisodeJob:
     max_steps: int | None = None
     policy: PolicySpec | None = None
     policy_seed: int | None = None
+    record: bool | None = None
 
     def describe(self) -> str:
         task = f"task {self.task.name}, " if self.task is not None else ""
@@ -205,7 +207,7 @@ class Rollouts:
             self.executor,
             job.seed,
             task=job.task,
-            record=self.spec.record,
+            record=self.spec.record if job.record is None else job.record,
             instruction=job.instruction,
             max_steps=job.max_steps,
             policy_seed=job.policy_seed,

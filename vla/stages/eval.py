@@ -205,6 +205,7 @@ def evaluate(cfg: EvalConfig) -> dict[str, Any]:
             seed=cfg.seed + i,
             task=tasks_by_index[i],
             instruction=episode_instruction(cfg, i, tasks_by_index[i].name, sets, n_tasks),
+            record=i in mine_videos,  # frames (every step rendered) only for the video episodes
         )
         for i in indices
     ]
@@ -225,7 +226,6 @@ def evaluate(cfg: EvalConfig) -> dict[str, Any]:
                 "vla.eval.policies:timed_policy", dataclasses.asdict(loader) | {"expert": cfg.expert}
             ),
             executor=cfg.executor,
-            record=bool(mine_videos),
             record_chunks=True,
             handler="vla.eval.harness:finish_episode",
             handler_options={"run_dir": str(tmp), "videos": mine_videos, "fps": fps},
