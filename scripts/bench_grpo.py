@@ -321,8 +321,11 @@ def main() -> None:
             evals[it] = eval_once(ck, out / f"eval_it{it:03d}", args)
             if args.val_seed is not None:
                 vals[it] = eval_once(ck, out / f"val_it{it:03d}", args, args.val_seed)
-    for it, e in earlier_evals.items():
+    for it, e in earlier_evals.items():  # earlier segments' last iterations: their test and validation evals
         evals.setdefault(it, e)
+        ck = run_dir / "checkpoints" / f"{it:06d}"
+        if args.val_seed is not None and it > 0 and it not in vals and ck.exists():
+            vals[it] = eval_once(ck, out / f"val_it{it:03d}", args, args.val_seed)
     final = evals[last_it]
     gain = 100.0 * (final["success_rate"] - base["success_rate"])
     selected = None
