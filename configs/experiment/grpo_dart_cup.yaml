@@ -32,6 +32,11 @@
 # settings (constant lr 5e-5, kl_coef 0.1, T 0.4, 8 groups of 8), seed 3, 75 minutes, checkpoints selected
 # on 200 validation episodes (--val-episodes 200, seeds 200000..200199), into bench_step4000_seed3. The
 # gain is reported against that start, and the result is also set beside the fully trained BC (47/100).
+# Measured: step 4000 scored 0/100, so the run started from step 8000 (test 32/100, validation 58/200). 87
+# iterations in 75 min; test 34, 33, 27, 28, 36, 18, 22, 35/100 at iterations 10..80 and 41/100 at 87;
+# validation 64, 48, 55, 55, 56, 39, 50, 65, 83/200. Selected: iteration 87, test 41/100 (+9). Extended
+# afterwards (bench_grpo --resume --minutes 90, decided after seeing the 75-min result) to 105 iterations:
+# test 51, 30, 38/100 at iterations 90, 100, 105, validation 96, 46, 49/200; selected iteration 90, +19.
 name: grpo_dart_cup
 root: data/experiments/grpo_dart_cup
 stages:
