@@ -6,11 +6,17 @@ from __future__ import annotations
 
 import os
 import platform
+import signal
+import subprocess
 import sys
+import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 """The project root."""
+
+VLA = [sys.executable, "-m", "vla.cli"]
+"""The ``vla`` command line of this interpreter (benchmarks run the real CLI)."""
 
 DEFAULTS = {"MUJOCO_GL": "egl", "LP_NUM_THREADS": "0", "HF_HUB_OFFLINE": "1"}
 
@@ -59,3 +65,26 @@ def machine() -> dict:
         "torch_threads": int(os.environ.get("OMP_NUM_THREADS") or torch.get_num_threads()),
         "loadavg": [round(x, 2) for x in os.getloadavg()],
     }
+
+
+def run(cmd: list[str], limit_s: float | None = None) -> tuple[int, float]:
+    """Run ``cmd`` from the project root, its output streamed, after printing it; SIGINT it after
+    ``limit_s`` seconds (killed 120 s later if still running). Returns (exit code, wall seconds)."""
+    from rich.console import Console
+    from rich.markup import escape
+
+    console = Console()
+    console.print(f"[bold]$ {escape(' '.join(cmd))}")
+    t0 = time.perf_counter()
+    proc = subprocess.Popen(cmd, cwd=ROOT)
+    try:
+        proc.wait(timeout=limit_s)
+    except subprocess.TimeoutExpired:
+        console.print(f"[yellow]time limit {limit_s:.0f} s reached: stopping (SIGINT)")
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(timeout=120)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+    return proc.returncode, time.perf_counter() - t0

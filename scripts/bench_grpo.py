@@ -36,13 +36,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import signal
-import subprocess
-import sys
-import time
 from pathlib import Path
 
-from _benchenv import ROOT, setup  # noqa: E402
+from _benchenv import ROOT, VLA, run, setup  # noqa: E402
 
 setup()
 
@@ -50,25 +46,6 @@ from rich.console import Console  # noqa: E402
 from rich.table import Table  # noqa: E402
 
 console = Console()
-VLA = [sys.executable, "-m", "vla.cli"]
-
-
-def run(cmd: list[str], limit_s: float | None = None) -> tuple[int, float]:
-    """Run ``cmd`` (output streamed); SIGINT it after ``limit_s`` seconds. Returns (exit code, seconds)."""
-    console.print(f"[bold]$ {' '.join(cmd)}")
-    t0 = time.perf_counter()
-    proc = subprocess.Popen(cmd, cwd=ROOT)
-    try:
-        proc.wait(timeout=limit_s)
-    except subprocess.TimeoutExpired:
-        console.print(f"[yellow]time limit {limit_s:.0f} s reached: stopping (SIGINT)")
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(timeout=120)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
-    return proc.returncode, time.perf_counter() - t0
 
 
 def _episodes(args: argparse.Namespace, seed: int | None) -> int:
@@ -311,7 +288,7 @@ def main() -> None:
     last_it = rows[-1]["iteration"]
 
     console.rule("3. greedy eval of GRPO checkpoints (same seeds)")
-    wanted = {last_it}
+    wanted = {last_it} | {it for it in earlier_evals if it > 0}  # and earlier segments' last iterations
     if args.eval_every > 0:
         wanted |= {i for i in range(args.eval_every, last_it + 1, args.eval_every)}
     evals: dict[int, dict] = {0: base}
@@ -321,11 +298,8 @@ def main() -> None:
             evals[it] = eval_once(ck, out / f"eval_it{it:03d}", args)
             if args.val_seed is not None:
                 vals[it] = eval_once(ck, out / f"val_it{it:03d}", args, args.val_seed)
-    for it, e in earlier_evals.items():  # earlier segments' last iterations: their test and validation evals
+    for it, e in earlier_evals.items():  # an earlier eval whose checkpoint is gone
         evals.setdefault(it, e)
-        ck = run_dir / "checkpoints" / f"{it:06d}"
-        if args.val_seed is not None and it > 0 and it not in vals and ck.exists():
-            vals[it] = eval_once(ck, out / f"val_it{it:03d}", args, args.val_seed)
     final = evals[last_it]
     gain = 100.0 * (final["success_rate"] - base["success_rate"])
     selected = None

@@ -14,39 +14,40 @@ exactly the metrics of the unsharded run: the same episodes, the same successes.
 Writes ``<out>/{none,int8}/`` (the merged evals), ``<out>/shards/`` and ``<out>/results.json`` +
 ``results.md``: per precision the success (Wilson 95% CI) and the p50/p95 of every policy call (ms,
 wall clock, batch 1), per block the p50 of each precision, and the ratios fp32 / int8 of p50 and p95
-and the success difference in points.
+and the success difference in points. An ``--out`` that already holds results is refused (exit 2) unless
+``--overwrite``.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import subprocess
 import sys
-import time
 from pathlib import Path
 
-from _benchenv import ROOT, machine, setup  # noqa: E402
+from _benchenv import ROOT, VLA, machine, run, setup  # noqa: E402
 
 setup()
 
 from rich.console import Console  # noqa: E402
-from rich.markup import escape  # noqa: E402
 from rich.table import Table  # noqa: E402
 
 console = Console()
-VLA = [sys.executable, "-m", "vla.cli"]
 PRECISIONS = ("none", "int8")
 
 
-def run(cmd: list[str]) -> float:
-    """Run ``cmd`` from the project root (output streamed); raise on failure. Returns seconds."""
-    console.print(f"[bold]$ {escape(' '.join(cmd))}")
-    t0 = time.perf_counter()
-    rc = subprocess.call(cmd, cwd=ROOT)
+def run_ok(cmd: list[str]) -> float:
+    """:func:`_benchenv.run` ``cmd``; exit with a one-line error when it fails. Returns seconds."""
+    rc, seconds = run(cmd)
     if rc != 0:
         raise SystemExit(f"command failed (exit {rc}): {' '.join(cmd)}")
-    return time.perf_counter() - t0
+    return seconds
+
+
+def usage_error(message: str) -> None:
+    """Exit with code 2 (a usage error) and ``message`` as one line on stderr."""
+    print(f"error: {message}", file=sys.stderr)
+    raise SystemExit(2)
 
 
 def order(block: int) -> tuple[str, str]:
@@ -69,13 +70,16 @@ def main() -> None:
     ap.add_argument("--threads", type=int, default=1, help="torch threads of each eval")
     ap.add_argument("--out", default="bench/int8_eval")
     ap.add_argument("--set", action="append", default=[], help="extra eval override, e.g. sim.image_size=64")
+    ap.add_argument("--overwrite", action="store_true", help="replace the results of an earlier run in --out")
     args = ap.parse_args()
     if args.blocks < 2 or args.blocks % 2:
-        raise SystemExit(f"--blocks {args.blocks}: use an even number >= 2, so each precision leads equally")
+        usage_error(f"--blocks {args.blocks}: use an even number >= 2, so each precision leads equally")
     if args.episodes < args.blocks:
-        raise SystemExit(f"--episodes {args.episodes} < --blocks {args.blocks}: every block needs an episode")
+        usage_error(f"--episodes {args.episodes} < --blocks {args.blocks}: every block needs an episode")
 
     out = Path(args.out) if Path(args.out).is_absolute() else ROOT / args.out
+    if out.exists() and any(out.iterdir()) and not args.overwrite:
+        usage_error(f"--out {out} already holds results: pass --overwrite to replace them, or pick another")
     shards = out / "shards"
     shards.mkdir(parents=True, exist_ok=True)
     common = [
@@ -95,7 +99,7 @@ def main() -> None:
         row = {"block": b, "order": list(order(b))}
         for p in order(b):
             d = shards / f"{p}_b{b}"
-            seconds[p] += run(
+            seconds[p] += run_ok(
                 [*VLA, "eval", *common, f"quantize={p}", f"shard={b}", f"shards={args.blocks}", f"out={d}"]
             )
             row[f"{p}_p50_ms"] = block_p50(d)
@@ -104,7 +108,7 @@ def main() -> None:
     merged = {}
     for p in PRECISIONS:
         dirs = ",".join(str(shards / f"{p}_b{b}") for b in range(args.blocks))
-        run([*VLA, "eval", f"merge=[{dirs}]", f"out={out / p}", "overwrite=true"])
+        run_ok([*VLA, "eval", f"merge=[{dirs}]", f"out={out / p}", "overwrite=true"])
         merged[p] = json.loads((out / p / "metrics.json").read_text())
 
     def summary(m: dict) -> dict:
