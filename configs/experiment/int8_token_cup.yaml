@@ -18,7 +18,8 @@
 # Session 10, the same machine and checkpoint, side by side (scripts/bench_int8_eval.py --checkpoint
 # data/experiments/int8_token/token_short --episodes 100 --blocks 4 --set sim.image_size=64: the precisions
 # take turns over 4 eval shards): p50 13.58 -> 9.23 ms (1.47x; 1.40-1.52x per shard), p95 16.00 -> 12.65 ms.
-# Single int8 evals of 30 episodes there had per-episode medians of 9 or 14 ms at random (machine noise).
+# Single int8 evals of 30 episodes there had per-episode medians of 9 or 14 ms at random, and an hour later
+# an 8-episode rerun of that script gave 1.01x (int8 13-17 ms in eval, 8.4 ms alone): unexplained slow mode.
 name: int8_token_cup
 root: data/experiments/int8_token
 stages:
