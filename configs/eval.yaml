@@ -31,6 +31,7 @@ device: cpu
 video: false
 video_episodes: 1
 quantize: none
+jit: true              # our checkpoints as a traced, frozen TorchScript graph (same chunks, less overhead)
 shard: 0
 shards: 1
 merge: []

@@ -7,7 +7,9 @@
     .venv/bin/python scripts/bench_policies.py --policies token --sizes 64 --loop 10   # + inside the loop
 
 Latency is wall time of ``LearnedPolicy.predict_chunk`` (numpy observation in, (k, 31) radians out: the call
-eval and grpo make every re-plan) on random images, after warm-up; with ``--loop K`` also inside a closed
+eval and grpo make every re-plan), by default through the traced and frozen graph ``vla eval`` runs
+(``--jit eager``: plain PyTorch; ``--jit both``: the two side by side), on random images, after warm-up;
+the variants take turns in blocks. With ``--loop K`` also inside a closed
 loop of the real env (K steps between calls, the cameras rendered on the last: what eval does with
 ``executor.replan_interval=K``), where the rendering between calls slows every call. The policies are
 untrained (latency does not depend on the weights) unless ``--checkpoint`` names trained ones, timed at
@@ -66,23 +68,32 @@ def _percentiles(ms: list[float]) -> dict[str, float]:
     return {"p50": statistics.median(ms), "p95": ms[min(len(ms) - 1, int(0.95 * len(ms)))]}
 
 
-def latency_ms(policy: LearnedPolicy, size: int, iters: int, warmup: int) -> dict[str, float]:
-    """Wall-clock p50/p95 and process-CPU-time p50 (ms) of one predict_chunk call.
+def latency_ms(
+    policies: dict[str, LearnedPolicy], size: int, iters: int, warmup: int, blocks: int = 4
+) -> dict[str, dict[str, float]]:
+    """Wall-clock p50/p95 and process-CPU-time p50 (ms) of each policy's predict_chunk call, by label.
 
-    CPU time excludes the time the process waits for a core, so it is the better measure on a shared machine
-    (with one thread it equals the wall time of an unloaded core).
+    The policies take turns in ``blocks`` blocks of ``iters / blocks`` calls, so a change in the shared
+    machine's speed hits them alike. CPU time excludes the time the process waits for a core (with one
+    thread it equals the wall time of an unloaded core).
     """
     rng = np.random.default_rng(0)
     obs = [observation(size, rng) for _ in range(8)]
-    for i in range(warmup):
-        policy.predict_chunk(obs[i % 8])
-    wall, cpu = [], []
-    for i in range(iters):
-        c, t = time.process_time(), time.perf_counter()
-        policy.predict_chunk(obs[i % 8])
-        wall.append((time.perf_counter() - t) * 1e3)
-        cpu.append((time.process_time() - c) * 1e3)
-    return {**_percentiles(wall), "cpu_p50": statistics.median(cpu)}
+    for policy in policies.values():
+        for i in range(warmup):
+            policy.predict_chunk(obs[i % 8])
+    wall: dict[str, list[float]] = {label: [] for label in policies}
+    cpu: dict[str, list[float]] = {label: [] for label in policies}
+    for _ in range(blocks):
+        for label, policy in policies.items():
+            for i in range(max(1, iters // blocks)):
+                c, t = time.process_time(), time.perf_counter()
+                policy.predict_chunk(obs[i % 8])
+                wall[label].append((time.perf_counter() - t) * 1e3)
+                cpu[label].append((time.process_time() - c) * 1e3)
+    return {
+        label: {**_percentiles(wall[label]), "cpu_p50": statistics.median(cpu[label])} for label in policies
+    }
 
 
 def loop_latency_ms(
@@ -142,17 +153,47 @@ def _models(args):
             yield name, size, make_policy(cpu_config(name), unit_normalization(), feats).eval()
 
 
+def _variants(model, args) -> list[tuple[str, object, bool]]:
+    """(label, model, jit) to time: fp32 and int8 as ``--jit`` runs them (the plain labels), and with
+    ``--jit both`` also eagerly (labels ``fp32_eager``, ``int8_eager``)."""
+    models = [("fp32", model)] + ([] if args.no_int8 else [("int8", quantize_dynamic_int8(model))])
+    if args.jit == "both":
+        return [(label, m, True) for label, m in models] + [
+            (f"{label}_eager", m, False) for label, m in models
+        ]
+    return [(label, m, args.jit == "traced") for label, m in models]
+
+
+def _ratios(res: dict, suffix: str = "") -> dict[str, float]:
+    """Speed-ups from per-label percentiles: int8 over fp32 (each way the calls ran) and traced over eager."""
+    out = {}
+    for a, b, key in (
+        ("fp32", "int8", "int8_speedup"),
+        ("fp32_eager", "int8_eager", "int8_eager_speedup"),
+        ("fp32_eager", "fp32", "jit_speedup_fp32"),
+        ("int8_eager", "int8", "jit_speedup_int8"),
+    ):
+        if a in res and b in res:
+            for stat in ("p50", "cpu_p50") if not suffix else ("p50",):
+                out[f"{key}{suffix}_{stat}"] = res[a][stat] / res[b][stat]
+    return out
+
+
 def bench_latency(args) -> list[dict]:
     rows = []
     envs: dict = {}  # --loop: one env per image size and cameras
     for name, size, model in _models(args):
-        variants = [("fp32", model)]
-        if not args.no_int8:
-            variants.append(("int8", quantize_dynamic_int8(model)))
+        variants = _variants(model, args)
         for threads in args.threads:
-            pols = {label: LearnedPolicy(m, num_threads=threads) for label, m in variants}
-            res = {label: latency_ms(p, size, args.iters, args.warmup) for label, p in pols.items()}
-            row = {"policy": name, "image_size": size, "threads": threads, "params": model.num_params()}
+            pols = {label: LearnedPolicy(m, num_threads=threads, jit=jit) for label, m, jit in variants}
+            res = latency_ms(pols, size, args.iters, args.warmup)
+            row = {
+                "policy": name,
+                "image_size": size,
+                "threads": threads,
+                "params": model.num_params(),
+                "jit": args.jit,
+            }
             for label, r in res.items():
                 row.update(
                     {
@@ -161,9 +202,7 @@ def bench_latency(args) -> list[dict]:
                         f"{label}_cpu_p50_ms": r["cpu_p50"],
                     }
                 )
-            if "int8" in res:
-                row["int8_speedup_p50"] = res["fp32"]["p50"] / res["int8"]["p50"]
-                row["int8_speedup_cpu_p50"] = res["fp32"]["cpu_p50"] / res["int8"]["cpu_p50"]
+            row.update(_ratios(res))
             if args.loop:
                 key = (size, tuple(model.features.cameras))
                 env = envs[key] if key in envs else envs.setdefault(key, _loop_env(*key))
@@ -171,8 +210,7 @@ def bench_latency(args) -> list[dict]:
                 row["loop_steps"] = args.loop
                 for label, r in loop.items():
                     row.update({f"{label}_loop_p50_ms": r["p50"], f"{label}_loop_p95_ms": r["p95"]})
-                if "int8" in loop:
-                    row["int8_speedup_loop_p50"] = loop["fp32"]["p50"] / loop["int8"]["p50"]
+                row.update(_ratios(loop, "_loop"))
             rows.append(row)
             print(json.dumps(row), flush=True)
     for env in envs.values():
@@ -266,10 +304,12 @@ def bench_lerobot_latency(args) -> dict:
         "params_ours": ours.num_params(),
         "params_lerobot": sum(p.numel() for p in theirs.parameters()),
     }
-    res["ours_fp32"] = latency_ms(LearnedPolicy(ours, num_threads=threads), size, args.iters, args.warmup)
-    if not args.no_int8:
-        q = quantize_dynamic_int8(ours)
-        res["ours_int8"] = latency_ms(LearnedPolicy(q, num_threads=threads), size, args.iters, args.warmup)
+    pols = {
+        f"ours_{label}": LearnedPolicy(m, num_threads=threads, jit=jit)
+        for label, m, jit in _variants(ours, args)
+    }
+    res.update(latency_ms(pols, size, args.iters, args.warmup))
+    res["jit"] = args.jit
     g = torch.Generator().manual_seed(0)
     batch = {
         OBS_HEAD: torch.rand(1, 3, size, size, generator=g),
@@ -387,6 +427,13 @@ def main() -> None:
     p.add_argument("--warmup", type=int, default=20)
     p.add_argument("--no-int8", action="store_true")
     p.add_argument(
+        "--jit",
+        choices=["traced", "eager", "both"],
+        default="traced",
+        help="traced: LearnedPolicy(jit=True), the frozen TorchScript graph vla eval runs (default); eager: "
+        "plain PyTorch; both: the two side by side (eager labels end in _eager)",
+    )
+    p.add_argument(
         "--checkpoint",
         nargs="+",
         type=Path,
@@ -443,6 +490,18 @@ def main() -> None:
             ("int8 x (wall)", "int8_speedup_p50"),
             ("int8 x (cpu)", "int8_speedup_cpu_p50"),
         ]
+        if args.jit == "both":  # p50s only, or the table would not fit a terminal
+            columns = [
+                columns[0],
+                ("fp32 p50", "fp32_p50_ms"),
+                ("int8 p50", "int8_p50_ms"),
+                ("int8 x", "int8_speedup_p50"),
+                ("fp32 eager p50", "fp32_eager_p50_ms"),
+                ("int8 eager p50", "int8_eager_p50_ms"),
+                ("int8 x eager", "int8_eager_speedup_p50"),
+                ("jit x fp32", "jit_speedup_fp32_p50"),
+                ("jit x int8", "jit_speedup_int8_p50"),
+            ]
         console.print(
             latency_table("Batch-1 CPU inference latency, ms (LearnedPolicy.predict_chunk)", rows, columns)
         )
@@ -454,6 +513,12 @@ def main() -> None:
                 ("int8 p95", "int8_loop_p95_ms"),
                 ("int8 x", "int8_speedup_loop_p50"),
             ]
+            if args.jit == "both":
+                columns = [c for c in columns if "p95" not in c[0]] + [
+                    ("fp32 eager p50", "fp32_eager_loop_p50_ms"),
+                    ("int8 eager p50", "int8_eager_loop_p50_ms"),
+                    ("int8 x eager", "int8_eager_speedup_loop_p50"),
+                ]
             title = f"In the loop ({args.loop} env steps between calls, the last rendered), ms"
             console.print(latency_table(title, rows, columns))
     if args.lerobot_latency:

@@ -407,6 +407,38 @@ def test_learned_policy_adapter(name, data):
         pol.predict_chunk(bad)
 
 
+@pytest.mark.parametrize("int8", [False, True], ids=["fp32", "int8"])
+@pytest.mark.parametrize("name", list(CONFIGS))
+def test_traced_graph_gives_the_eager_chunks_for_every_instruction(name, int8, data):
+    """LearnedPolicy(jit=True) runs a frozen TorchScript graph: the same chunks as eager PyTorch, and the
+    instruction stays an input (a sentence the graph never saw changes the chunk as it does eagerly)."""
+    batch, norm = data
+    m = build(name, norm)
+    if int8:
+        m = quantize_dynamic_int8(m)
+    eager, traced = LearnedPolicy(m), LearnedPolicy(m, jit=True)
+    assert eager.graph is None and isinstance(traced.graph.graph, torch.jit.ScriptModule)
+    for i in (0, 7, 25, 33):  # both training instructions
+        o = observation(batch, i)
+        np.testing.assert_allclose(traced.predict_chunk(o), eager.predict_chunk(o), atol=1e-5, rtol=0)
+    o = observation(batch, 3)
+    o[TASK] = "grab the scarlet mug"
+    new = traced.predict_chunk(o)
+    np.testing.assert_allclose(new, eager.predict_chunk(o), atol=1e-5, rtol=0)
+    if not m.has_token_head:  # continuous heads: any language change moves the chunk
+        assert np.abs(new - traced.predict_chunk(observation(batch, 3))).max() > 1e-4
+
+
+def test_given_language_features_of_the_wrong_shape_are_refused(data):
+    from vla.keys import TASK_FEATURES
+
+    batch, norm = data
+    m = build("act", norm).eval()
+    given = dict(batch, **{TASK_FEATURES: torch.zeros(len(batch[TASK]), 7)})
+    with pytest.raises(DataError, match=r"'task.features' has shape \(40, 7\): expected \(40, 64\)"):
+        m.predict_chunk(given)
+
+
 def test_int8_quantized_policy_close_to_float(data, tmp_path: Path):
     batch, norm = data
     m = build("act", norm).eval()

@@ -14,6 +14,10 @@ ACTION = "action"
 """The 31 upper-body joint position targets, float32, radians (same order as the state)."""
 TASK = "task"
 """The typed instruction, a str."""
+TASK_FEATURES = "task.features"
+"""Internal batch key, never stored: the language encoder's output for the batch's instructions, float32
+(B, encoder out_dim). A policy given it skips encoding ``task`` (the traced inference graph of
+``vla.policies.graph`` takes it as an input, so the instruction is not baked into the graph)."""
 
 CAMERAS = ("head", "wrist")
 IMAGE_KEYS = (OBS_HEAD, OBS_WRIST)

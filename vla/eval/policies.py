@@ -64,7 +64,9 @@ class PolicyLoader:
     a ``pretrained_model`` dir or a lerobot-train output dir); policy_format: ``vla`` or ``lerobot``;
     quantize: ``none`` or ``int8`` (dynamic int8 ``nn.Linear``, CPU only); device: torch device;
     num_threads: torch intra-op threads per process (1 suits parallel workers; None leaves torch's default);
-    expert: the expert's ``ExpertConfig`` (None: its defaults), used with ``checkpoint=expert`` only.
+    expert: the expert's ``ExpertConfig`` (None: its defaults), used with ``checkpoint=expert`` only;
+    jit: run our checkpoints as a traced and frozen graph (:class:`vla.policies.graph.InferenceGraph`, the
+    same chunks with less per-call overhead); lerobot checkpoints and the expert always run eagerly.
     """
 
     checkpoint: str = EXPERT
@@ -73,6 +75,7 @@ class PolicyLoader:
     device: str = "cpu"
     num_threads: int | None = 1
     expert: Any = None
+    jit: bool = True
 
     def __post_init__(self) -> None:
         if self.policy_format not in POLICY_FORMATS:
@@ -126,7 +129,7 @@ class PolicyLoader:
 
             model = quantize_dynamic_int8(model)
         info = _dataset_info(meta.get("dataset"))
-        policy = LearnedPolicy(model, device=self.device, num_threads=self.num_threads)
+        policy = LearnedPolicy(model, device=self.device, num_threads=self.num_threads, jit=self.jit)
         # Only the cameras the network reads must exist in the environment.
         from vla.policies.base import PolicyFeatures
 

@@ -18,7 +18,7 @@ import torch
 from torch import Tensor, nn
 
 from vla.errors import DataError
-from vla.keys import ACTION, OBS_STATE, TASK
+from vla.keys import ACTION, OBS_STATE, TASK, TASK_FEATURES
 from vla.policies.config import PolicyConfig
 from vla.policies.normalize import Normalization
 
@@ -204,6 +204,24 @@ class VLAPolicy(nn.Module):
             raise DataError(f"'{OBS_STATE}' has shape {tuple(state.shape)}: expected (B, {self.state_dim})")
         return self.normalize_state(state)
 
+    @property
+    def language_encoder(self) -> nn.Module:
+        """The instruction encoder (``vla.policies.encoders.language``: texts -> (B, out_dim) float32)."""
+        raise NotImplementedError(f"{type(self).__name__} does not name its language encoder")
+
+    def batch_language(self, batch: Mapping[str, Any], batch_size: int, device: torch.device) -> Tensor:
+        """The language encoder's (B, out_dim) output for the batch's instructions: ``batch[TASK_FEATURES]``
+        when given (the traced inference graph, :mod:`vla.policies.graph`), else ``batch[TASK]`` encoded."""
+        given = batch.get(TASK_FEATURES)
+        if given is None:
+            return self.language_encoder(self.batch_tasks(batch, batch_size), device=device)
+        out_dim = self.language_encoder.out_dim
+        if given.dim() != 2 or given.shape[0] != batch_size or given.shape[1] != out_dim:
+            raise DataError(
+                f"'{TASK_FEATURES}' has shape {tuple(given.shape)}: expected ({batch_size}, {out_dim})"
+            )
+        return given
+
     @staticmethod
     def batch_tasks(batch: Mapping[str, Any], batch_size: int) -> list[str]:
         tasks = batch.get(TASK)
@@ -354,11 +372,20 @@ class LearnedPolicy:
 
     Copies the observation into preallocated batch-1 tensors (no per-call allocation of inputs) and runs
     under ``torch.inference_mode``. ``num_threads`` sets torch's intra-op threads for this process
-    (1 is best for batch-1 inference in parallel rollout workers); None leaves it unchanged.
+    (1 is best for batch-1 inference in parallel rollout workers); None leaves it unchanged. ``jit``:
+    ``predict_chunk`` runs a traced and frozen graph of the model (:class:`vla.policies.graph.InferenceGraph`:
+    the same chunks, less Python per call), built here; the model's weights must then stay as they are
+    (GRPO's rollout policies, whose weights change every iteration, run eagerly). ``sample_chunk`` is
+    always eager.
     """
 
     def __init__(
-        self, model: VLAPolicy, *, device: str | torch.device = "cpu", num_threads: int | None = None
+        self,
+        model: VLAPolicy,
+        *,
+        device: str | torch.device = "cpu",
+        num_threads: int | None = None,
+        jit: bool = False,
     ):
         if num_threads is not None:
             torch.set_num_threads(int(num_threads))
@@ -373,6 +400,11 @@ class LearnedPolicy:
         }
         self._state = torch.empty((1, model.state_dim), dtype=torch.float32, device=self.device)
         self._batch: dict[str, Any] = {**self._images, OBS_STATE: self._state, TASK: [""]}
+        self.graph = None
+        if jit:
+            from vla.policies.graph import InferenceGraph
+
+            self.graph = InferenceGraph(self.model, self.device)
 
     def reset(self) -> None:
         """Nothing carries over between episodes (instruction embeddings stay cached by text)."""
@@ -407,7 +439,8 @@ class LearnedPolicy:
     def predict_chunk(self, observation: Mapping[str, Any]) -> np.ndarray:
         """(k, action_dim) float32 joint targets in radians."""
         with torch.inference_mode():
-            chunk = self.model.predict_chunk(self.to_batch(observation))
+            batch = self.to_batch(observation)
+            chunk = self.model.predict_chunk(batch) if self.graph is None else self.graph(batch)
         return chunk[0].float().cpu().numpy()
 
     def sample_chunk(

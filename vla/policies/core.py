@@ -62,7 +62,7 @@ class ObservationTransformer(nn.Module):
         images = policy.batch_images(batch)
         b = images[0].shape[0]
         state = self.state_proj(policy.batch_state(batch))
-        lang = self.lang_proj(self.language(policy.batch_tasks(batch, b), device=state.device))
+        lang = self.lang_proj(policy.batch_language(batch, b, state.device))
         prefix = torch.stack([*extra_tokens, state, lang.to(state.dtype)], dim=1)  # (B, n_prefix, D)
         tokens = torch.cat([prefix, self.vision(images).to(prefix.dtype)], dim=1)
         pos = self.encoder_positions().unsqueeze(0)

@@ -47,9 +47,10 @@ class EvalConfig(SceneStageConfig):
     (episode i takes entry (i // n_tasks) mod len). executor: the chunk executor.
     workers: rollout processes (1 = in-process). threads: torch intra-op threads per worker. device:
     torch device. video / video_episodes: write mp4s of the first K episodes of each task. quantize:
-    ``none`` or ``int8``. shard / shards: run only the episodes with i % shards == shard. merge: shard
-    directories to join into ``out`` instead of evaluating. expert: the analytic expert's knobs (with
-    ``checkpoint=expert``). progress: show the progress bar."""
+    ``none`` or ``int8``. jit: run our checkpoints as a traced and frozen graph (the same chunks, faster
+    per call; false: eager PyTorch). shard / shards: run only the episodes with i % shards == shard.
+    merge: shard directories to join into ``out`` instead of evaluating. expert: the analytic expert's
+    knobs (with ``checkpoint=expert``). progress: show the progress bar."""
 
     checkpoint: str = "expert"
     policy_format: str = "vla"
@@ -65,6 +66,7 @@ class EvalConfig(SceneStageConfig):
     video: bool = False
     video_episodes: int = 1
     quantize: str = "none"
+    jit: bool = True
     shard: int = 0
     shards: int = 1
     merge: list[str] = field(default_factory=list)
@@ -187,6 +189,7 @@ def evaluate(cfg: EvalConfig) -> dict[str, Any]:
         device=cfg.device,
         num_threads=cfg.threads,
         expert=cfg.expert,
+        jit=cfg.jit,
     )
     params, kind, source = None, "expert", "expert"
     if cfg.checkpoint != "expert":

@@ -62,6 +62,10 @@ class ACTPolicy(VLAPolicy):
             )
         self.register_buffer("zero_latent", torch.zeros(1, config.latent_dim), persistent=False)
 
+    @property
+    def language_encoder(self) -> nn.Module:
+        return self.core.language
+
     def backbone_parameters(self) -> list[nn.Parameter]:
         return list(self.core.vision.backbones.parameters())
 

@@ -86,6 +86,10 @@ class TinyPolicy(TokenHeadMixin, VLAPolicy):
         else:
             self.out = nn.Linear(width, k * a)
 
+    @property
+    def language_encoder(self) -> nn.Module:
+        return self.language
+
     def backbone_parameters(self) -> list[nn.Parameter]:
         return list(self.cnn.parameters())
 
@@ -96,7 +100,7 @@ class TinyPolicy(TokenHeadMixin, VLAPolicy):
         kp = self.keypoints(self.cnn(x))  # (n_cams * B, 2K)
         kp = kp.view(self.n_cams, b, -1).transpose(0, 1).reshape(b, -1)
         state = self.state_mlp(self.batch_state(batch))
-        lang = self.lang_proj(self.language(self.batch_tasks(batch, b), device=state.device))
+        lang = self.lang_proj(self.batch_language(batch, b, state.device))
         return self.trunk(torch.cat([kp.to(state.dtype), state, lang.to(state.dtype)], dim=1))
 
     def token_logits(self, batch_obs: Mapping[str, Any]) -> Tensor:

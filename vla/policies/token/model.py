@@ -59,6 +59,10 @@ class TokenPolicy(TokenHeadMixin, VLAPolicy):
         nn.init.normal_(self.head.weight, std=0.01)
         nn.init.zeros_(self.head.bias)
 
+    @property
+    def language_encoder(self) -> nn.Module:
+        return self.core.language
+
     def backbone_parameters(self) -> list[nn.Parameter]:
         return list(self.core.vision.backbones.parameters())
 
