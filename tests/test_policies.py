@@ -408,12 +408,15 @@ def test_learned_policy_adapter(name, data):
 
 
 @pytest.mark.parametrize("int8", [False, True], ids=["fp32", "int8"])
-@pytest.mark.parametrize("name", list(CONFIGS))
+@pytest.mark.parametrize("name", [*CONFIGS, "act_resnet18"])
 def test_traced_graph_gives_the_eager_chunks_for_every_instruction(name, int8, data):
-    """LearnedPolicy(jit=True) runs a frozen TorchScript graph: the same chunks as eager PyTorch, and the
-    instruction stays an input (a sentence the graph never saw changes the chunk as it does eagerly)."""
+    """LearnedPolicy(jit=True) runs a frozen TorchScript graph: the same chunks as eager PyTorch (also with
+    batch norm in a ResNet, which freezing must not fold), and the instruction stays an input (a sentence the
+    graph never saw changes the chunk as it does eagerly)."""
     batch, norm = data
-    m = build(name, norm)
+    torch.manual_seed(0)
+    cfg = dict(CONFIGS["act"], backbone="resnet18") if name == "act_resnet18" else CONFIGS[name]
+    m = make_policy(cfg, norm, FEATURES)
     if int8:
         m = quantize_dynamic_int8(m)
     eager, traced = LearnedPolicy(m), LearnedPolicy(m, jit=True)

@@ -3,10 +3,11 @@
 Eager batch-1 inference of these small networks spends a large share of each call in Python: module
 calls, shape checks, dict lookups. :class:`InferenceGraph` traces ``model.predict_chunk`` once for the
 fixed batch-1 input shapes with ``torch.jit.trace`` and freezes it (``torch.jit.freeze``: weights and
-buffers folded in as constants, int8 packed weights included). The instruction is not part of the graph:
-it is encoded eagerly (once per distinct text) and passed in as ``TASK_FEATURES``, so one graph serves
-every instruction. The graph returns the same chunk (raw radians) as the eager model, checked when it is
-built; it holds the weights of that moment, so changing the model's weights afterwards needs a new graph.
+buffers folded in as constants, int8 packed weights included; no rewrites that change the numerics). The
+instruction is not part of the graph: it is encoded eagerly (once per distinct text) and passed in as
+``TASK_FEATURES``, so one graph serves every instruction. The graph returns the same chunk (raw radians)
+as the eager model, checked when it is built; it holds the weights of that moment, so changing the
+model's weights afterwards needs a new graph.
 """
 
 from __future__ import annotations
@@ -65,7 +66,8 @@ class InferenceGraph:
         h, w = model.features.image_size
         g = torch.Generator().manual_seed(0)
         images = [torch.randint(0, 256, (1, 3, h, w), generator=g, dtype=torch.uint8) for _ in self.keys]
-        state = (model.state_mean + model.state_std * torch.randn(model.state_dim, generator=g)).unsqueeze(0)
+        noise = torch.randn(model.state_dim, generator=g)
+        state = (model.state_mean.cpu() + model.state_std.cpu() * noise).unsqueeze(0)
         example = [t.to(self.device) for t in (*images, state.float())]
         text = "pick up the red cup"
         with torch.inference_mode():
@@ -74,7 +76,9 @@ class InferenceGraph:
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")  # TracerWarnings: the batch-1 shapes are fixed
                     traced = torch.jit.trace(_Inputs(self.model), tuple(example), check_trace=False)
-                    self.graph = torch.jit.freeze(traced.eval())
+                    # optimize_numerics=False: no conv-batchnorm folding and the like, so the graph computes
+                    # what the eager model does (with folding, int8 ACT-resnet18 moved by 0.056 rad)
+                    self.graph = torch.jit.freeze(traced.eval(), optimize_numerics=False)
                 batch = {**dict(zip(self.keys, example, strict=False)), OBS_STATE: example[-2], TASK: [text]}
                 eager = self.model.predict_chunk(batch)
                 for _ in range(2):  # the profiling executor specializes the graph on its first runs
