@@ -132,6 +132,7 @@ def main() -> None:
         "blocks": args.blocks,
         "threads": args.threads,
         "overrides": args.set,
+        "jit": merged["none"]["config"].get("jit"),  # the traced graph (vla eval's default) or eager
         "machine": machine(),
         "fp32": fp,
         "int8": q,
@@ -156,7 +157,8 @@ def main() -> None:
     ):
         table.add_column(col, justify="right")
     lines = [
-        f"# int8 vs fp32 inside `vla eval` ({args.checkpoint}, {args.task}, seeds {result['seeds']})",
+        f"# int8 vs fp32 inside `vla eval` ({args.checkpoint}, {args.task}, seeds {result['seeds']}, "
+        f"{'traced graph' if result['jit'] else 'eager'})",
         "",
         "| precision | success | 95% CI | p50 ms | p95 ms | "
         + " | ".join(f"block {b} p50" for b in range(args.blocks))
