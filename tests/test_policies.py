@@ -467,6 +467,24 @@ def test_int8_scales_weights_per_output_channel(data):
     assert q.predict_chunk(batch).shape == m.predict_chunk(batch).shape
 
 
+def test_int8_keeps_the_token_policys_state_path_in_float(data):
+    """The token policy's state projection and first encoder attention stay float32; the rest go int8."""
+    from torch.ao.nn.quantized.dynamic import Linear as DynamicLinear
+
+    batch, norm = data
+    q = quantize_dynamic_int8(build("token", norm).eval())
+    kept = {"core.state_proj"} | {
+        f"core.encoder.layers.0.self_attn.{n}" for n in ("qk_proj", "v_proj", "out_proj")
+    }
+    assert set(q.int8_float_modules) == kept
+    for name, mod in q.named_modules():
+        if name in kept:
+            assert type(mod) is torch.nn.Linear, name
+        elif name.endswith(("_proj", "linear1", "linear2")) or name == "head":
+            assert isinstance(mod, DynamicLinear), name
+    assert q.predict_chunk(batch).shape == (len(batch[TASK]), K, 31)
+
+
 def test_int8_keeps_the_tiny_token_bin_decoder_in_float(data):
     """The tiny token head's shared bin decoder (``bins``) stays float32; its other Linears go int8."""
     batch, norm = data

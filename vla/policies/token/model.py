@@ -45,6 +45,9 @@ def token_loss(
     return {"loss": loss, "ce": loss.detach(), "accuracy": acc, "l1": l1}
 
 
+ATTN_PROJ = ("qk_proj", "v_proj", "out_proj")
+
+
 class TokenPolicy(TokenHeadMixin, VLAPolicy):
     """Discretized-action transformer policy (``has_token_head = True``)."""
 
@@ -58,6 +61,13 @@ class TokenPolicy(TokenHeadMixin, VLAPolicy):
         self.head = nn.Linear(config.dim_model, features.action_dim * config.n_bins)
         nn.init.normal_(self.head.weight, std=0.01)
         nn.init.zeros_(self.head.bias)
+        # int8 stays off the state projection and the first encoder layer's attention, the Linears whose
+        # per-call (per-tensor) activation scales lose the joint state: on 148 closed-loop observations of
+        # the 6000-update pick_red_cup checkpoint, all-int8 moved 2.9% of the argmax tokens, these 4 of 32
+        # Linears in float32 0.9% (the state projection alone 2.0%, the output head alone 2.7%)
+        float_names = ("core.state_proj", *(f"core.encoder.layers.0.self_attn.{n}" for n in ATTN_PROJ))
+        names = {n for n, _ in self.named_modules()}
+        self.int8_float_modules = tuple(n for n in float_names if n in names)
 
     @property
     def language_encoder(self) -> nn.Module:
