@@ -20,6 +20,13 @@
 # take turns over 4 eval shards): p50 13.58 -> 9.23 ms (1.47x; 1.40-1.52x per shard), p95 16.00 -> 12.65 ms.
 # Single int8 evals of 30 episodes there had per-episode medians of 9 or 14 ms at random, and an hour later
 # an 8-episode rerun of that script gave 1.01x (int8 13-17 ms in eval, 8.4 ms alone): unexplained slow mode.
+# Session 11 (the same machine as session 10; this checkpoint retrained, 6000 updates in 50 min): vla eval
+# now runs the traced, frozen graph (jit=true, vla.policies.graph); side by side over 10 eval shards
+# (scripts/bench_int8_eval.py --checkpoint data/experiments/int8_token/token --episodes 100 --blocks 10
+# --set sim.image_size=64): all-Linear int8 p50 11.87 -> 5.77 ms (2.06x) but 2/100 against 6/100; with
+# the state projection and the first encoder attention kept float32 (the default since): 11.76 -> 6.03 ms
+# (1.95x), 7/100 against 6/100, and on 200 more seeds (--seed 100100 --episodes 200) 11.71 -> 5.97 ms (1.96x),
+# 5/200 against 6/200. Eagerly (--set jit=false, 40 episodes, all-Linear int8): 14.05 -> 9.38 ms (1.50x).
 name: int8_token_cup
 root: data/experiments/int8_token
 stages:
