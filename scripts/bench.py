@@ -165,6 +165,7 @@ def headline(name: str, raw: Path, scratch: Path) -> dict:
             "act_resnet18_lerobot_select_action": lr["lerobot_select_action"],
             "ratio_lerobot_over_ours_fp32": lr["ratio_lerobot_over_ours_fp32_p50"],
             "image_size": lr["image_size"],
+            "jit": lr.get("jit"),
         }
         for p, r in rows.items():
             out[f"{p}_cpu_config"] = {
@@ -174,6 +175,7 @@ def headline(name: str, raw: Path, scratch: Path) -> dict:
                 "int8_p50_ms": r.get("int8_p50_ms"),
                 "int8_p95_ms": r.get("int8_p95_ms"),
                 "int8_speedup": r.get("int8_speedup_p50"),
+                "jit": r.get("jit"),
             }
         return out
     raise KeyError(name)
@@ -234,6 +236,8 @@ def markdown(res: dict) -> str:
             ("lerobot select_action", "act_resnet18_lerobot_select_action"),
         ):
             v = lt.get(key)
+            if v and label.startswith("ours") and lt.get("jit") == "traced":
+                label += " (traced graph)"
             if v:
                 L.append(
                     f"| latency ACT-resnet18 {lt['image_size']} px, {label}, p50 / p95 ms "
@@ -242,8 +246,10 @@ def markdown(res: dict) -> str:
         row("latency ratio lerobot / ours fp32 (p50)", lt["ratio_lerobot_over_ours_fp32"], "{:.2f}x")
         for k, v in lt.items():
             if k.endswith("_cpu_config"):
+                how = ", traced graph" if v.get("jit") == "traced" else ""
+                size = f"{v['params'] / 1e6:.2f}M params{how}"
                 L.append(
-                    f"| latency {k[:-11]} CPU config ({v['params'] / 1e6:.2f}M params), fp32 p50 / p95 ms "
+                    f"| latency {k[:-11]} CPU config ({size}), fp32 p50 / p95 ms "
                     f"| {v['fp32_p50_ms']:.2f} / {v['fp32_p95_ms']:.2f} |"
                 )
                 if v.get("int8_p50_ms"):
