@@ -232,7 +232,11 @@ def test_grpo_iterations_update_weights_write_loadable_checkpoints_and_resume(tm
         "clip_fraction",
         "kl",
         "seconds",
+        "rollout_seconds",
+        "update_seconds",
     }
+    assert 0 < r["rollout_seconds"] and 0 < r["update_seconds"]
+    assert r["rollout_seconds"] + r["update_seconds"] <= r["seconds"]
     assert r["groups_kept"] >= 1, r  # a group with mixed rewards was found
     assert 0 < r["success_rate"] < 1 and r["rollouts"] == 4 * r["groups_sampled"]
     # n = 4: a kept group with 1 or 3 successes has mean |A| = sqrt(3)/2, with 2 successes exactly 1
@@ -280,8 +284,9 @@ def test_grpo_iterations_update_weights_write_loadable_checkpoints_and_resume(tm
     assert all(torch.equal(a[k], b[k]) for k in a)
     rb = [json.loads(x) for x in (cut / "metrics.jsonl").read_text().splitlines()]
     assert [x["iteration"] for x in rb] == [1, 2]
-    assert [{k: v for k, v in x.items() if k != "seconds"} for x in rows] == [
-        {k: v for k, v in x.items() if k != "seconds"} for x in rb
+    timing = {"seconds", "rollout_seconds", "update_seconds"}
+    assert [{k: v for k, v in x.items() if k not in timing} for x in rows] == [
+        {k: v for k, v in x.items() if k not in timing} for x in rb
     ]
 
 

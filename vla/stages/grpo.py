@@ -12,9 +12,9 @@ an optional ``kl_coef`` KL penalty to the frozen initial policy.
 
 Outputs in ``out``: ``checkpoints/<iteration:06d>/`` + ``checkpoints/last`` (the ``vla train`` layout;
 ``vla eval checkpoint=<out>`` loads the newest), ``metrics.jsonl`` (a line per iteration: iteration,
-success_rate, groups_kept, mean_abs_advantage, clip_fraction, kl, seconds, ...), ``summary.json``,
-``config.yaml``. ``resume=true`` continues from ``checkpoints/last`` (same seed: same results);
-``overwrite=true`` starts over.
+success_rate, groups_kept, mean_abs_advantage, clip_fraction, kl, seconds and its rollout_seconds and
+update_seconds, ...), ``summary.json``, ``config.yaml``. ``resume=true`` continues from
+``checkpoints/last`` (same seed: same results); ``overwrite=true`` starts over.
 """
 
 from __future__ import annotations

@@ -557,8 +557,10 @@ class GRPOTrainer:
                 for it in range(start, cfg.iterations):
                     t0 = time.perf_counter()
                     ro = self.sample(pool, it, weights)
+                    t_sampled = time.perf_counter()
                     batch = chunk_batch(ro.kept, ro.advantages)
                     upd = self.update(batch, it)
+                    t_updated = time.perf_counter()
                     sr = float(np.mean([r.success for r in ro.results])) if ro.results else 0.0
                     row = {
                         "iteration": it + 1,
@@ -578,6 +580,8 @@ class GRPOTrainer:
                     }
                     weights = self.save(it + 1, row)
                     row["seconds"] = time.perf_counter() - t0
+                    row["rollout_seconds"] = t_sampled - t0  # where an iteration's time goes
+                    row["update_seconds"] = t_updated - t_sampled
                     logger.log(row, step=it + 1)
                     rows.append(row)
                     console.print(
