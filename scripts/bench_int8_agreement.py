@@ -10,26 +10,26 @@ tokens that equal float32's, and for continuous heads the mean and max |differen
 variants: the policy's own int8 (``int8_float_modules`` kept float32, what ``quantize=int8`` runs), every
 Linear in int8, and every Linear but one group in int8, for each group (the Linears under one parent
 module: an attention block, a feed-forward block, a projection). Each variant's batch-1 latency on one
-thread (the traced graph ``vla eval`` runs, p50 over the observations) comes with it. This is how the
-token policy's float32 set was chosen: the groups whose float32 copy moves the fewest tokens.
+thread (the traced graph ``vla eval`` runs, p50; the variants take turns on the same observations) comes
+with it. This is how the token policy's float32 set was chosen: the groups whose float32 copy moves the
+fewest tokens.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import statistics
-import time
 from pathlib import Path
 
-import numpy as np
 import torch
 from _benchenv import machine, setup  # noqa: E402
 
 setup()
 
+from bench_policies import timed_in_turns  # noqa: E402
 from torch import nn  # noqa: E402
 
+from vla.data.atomic import atomic_write_json  # noqa: E402
 from vla.policies import LearnedPolicy, quantize_dynamic_int8  # noqa: E402
 from vla.policies.checkpoint import load_policy  # noqa: E402
 
@@ -65,19 +65,6 @@ def outputs(model, obs: list[dict]) -> torch.Tensor:
         return torch.stack([torch.from_numpy(pol.predict_chunk(o)) for o in obs])
 
 
-def latency_ms(model, obs: list[dict], rounds: int = 3) -> float:
-    pol = LearnedPolicy(model, num_threads=1, jit=True)
-    for o in obs[:10]:
-        pol.predict_chunk(o)
-    ms = []
-    for _ in range(rounds):
-        for o in obs:
-            t = time.perf_counter()
-            pol.predict_chunk(o)
-            ms.append((time.perf_counter() - t) * 1e3)
-    return statistics.median(ms)
-
-
 def groups(model) -> dict[str, list[str]]:
     """Linear names by parent module (a top-level Linear is a group of its own)."""
     out: dict[str, list[str]] = {}
@@ -102,12 +89,12 @@ def main() -> None:
     own = tuple(model.int8_float_modules)
     variants = {f"default int8 ({len(own)} Linears float32)": own, "every Linear int8": ()}
     variants |= {f"{g} float32": tuple(names) for g, names in groups(model).items()}
-    rows = [{"variant": "float32", "latency_p50_ms": latency_ms(model, obs)}]
+    models = {"float32": model}
+    rows = [{"variant": "float32"}]
     for label, keep in variants.items():
-        model.int8_float_modules = keep
-        q = quantize_dynamic_int8(model)
+        q = models[label] = quantize_dynamic_int8(model, keep)
         out = outputs(q, obs)
-        row = {"variant": label, "float32_linears": list(keep), "latency_p50_ms": latency_ms(q, obs)}
+        row = {"variant": label, "float32_linears": list(keep)}
         if model.has_token_head:
             row["tokens_equal"] = float((out == ref).float().mean())
             row["tokens_off_by_more_than_1"] = float(((out - ref).abs() > 1).float().mean())
@@ -116,7 +103,11 @@ def main() -> None:
             row["mean_abs_diff_rad"], row["max_abs_diff_rad"] = float(d.mean()), float(d.max())
         rows.append(row)
         print(json.dumps(row), flush=True)
-    model.int8_float_modules = own
+    # the variants' latencies side by side: every variant takes turns on the same observations
+    policies = {label: LearnedPolicy(m, num_threads=1, jit=True) for label, m in models.items()}
+    lat = timed_in_turns(policies, lambda i: obs[i % len(obs)], iters=3 * len(obs), warmup=10)
+    for row in rows:
+        row["latency_p50_ms"] = lat[row["variant"]]["p50"]
 
     from rich.console import Console
     from rich.table import Table
@@ -139,12 +130,8 @@ def main() -> None:
             "machine": machine(),
             "rows": rows,
         }
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        tmp = args.out.with_name(args.out.name + ".tmp")
-        tmp.write_text(json.dumps(result, indent=1))
-        tmp.replace(args.out)
+        atomic_write_json(args.out, result)
 
 
 if __name__ == "__main__":
-    np.set_printoptions(precision=4)
     main()

@@ -68,27 +68,31 @@ def _percentiles(ms: list[float]) -> dict[str, float]:
     return {"p50": statistics.median(ms), "p95": ms[min(len(ms) - 1, int(0.95 * len(ms)))]}
 
 
-def latency_ms(
-    policies: dict[str, LearnedPolicy], size: int, iters: int, warmup: int, blocks: int = 4
+def timed_in_turns(
+    policies: dict[str, LearnedPolicy],
+    observe: Callable[[int], dict],
+    iters: int,
+    warmup: int,
+    blocks: int = 4,
 ) -> dict[str, dict[str, float]]:
     """Wall-clock p50/p95 and process-CPU-time p50 (ms) of each policy's predict_chunk call, by label.
 
-    The policies take turns in ``blocks`` blocks of ``iters / blocks`` calls, so a change in the shared
-    machine's speed hits them alike. CPU time excludes the time the process waits for a core (with one
-    thread it equals the wall time of an unloaded core).
+    Call i gets ``observe(i)`` (made outside the timing). The policies take turns in ``blocks`` blocks of
+    ``iters / blocks`` calls, after ``warmup`` calls each, so a change in the shared machine's speed hits
+    them alike. CPU time excludes the time the process waits for a core (with one thread it equals the wall
+    time of an unloaded core).
     """
-    rng = np.random.default_rng(0)
-    obs = [observation(size, rng) for _ in range(8)]
     for policy in policies.values():
         for i in range(warmup):
-            policy.predict_chunk(obs[i % 8])
+            policy.predict_chunk(observe(i))
     wall: dict[str, list[float]] = {label: [] for label in policies}
     cpu: dict[str, list[float]] = {label: [] for label in policies}
     for _ in range(blocks):
         for label, policy in policies.items():
             for i in range(max(1, iters // blocks)):
+                obs = observe(i)
                 c, t = time.process_time(), time.perf_counter()
-                policy.predict_chunk(obs[i % 8])
+                policy.predict_chunk(obs)
                 wall[label].append((time.perf_counter() - t) * 1e3)
                 cpu[label].append((time.process_time() - c) * 1e3)
     return {
@@ -96,37 +100,34 @@ def latency_ms(
     }
 
 
+def latency_ms(
+    policies: dict[str, LearnedPolicy], size: int, iters: int, warmup: int, blocks: int = 4
+) -> dict[str, dict[str, float]]:
+    """:func:`timed_in_turns` on 8 random observations (``size`` px images) taken in turn."""
+    rng = np.random.default_rng(0)
+    obs = [observation(size, rng) for _ in range(8)]
+    return timed_in_turns(policies, lambda i: obs[i % 8], iters, warmup, blocks)
+
+
 def loop_latency_ms(
     policies: dict[str, LearnedPolicy], env, steps: int, iters: int, warmup: int, blocks: int = 4
 ) -> dict:
-    """p50/p95 (ms) of each policy's predict_chunk inside a closed loop, by label.
+    """:func:`timed_in_turns` inside a closed loop, by label.
 
-    Between two calls the real env (``G1TableEnv``) takes ``steps`` control steps with the home posture,
+    Before each call the real env (``G1TableEnv``) takes ``steps`` control steps with the home posture,
     its cameras rendered only on the last one: what ``run_episode`` does for a receding executor with
-    r = ``steps``. The call gets the env's own observation. The policies take turns in ``blocks`` blocks
-    of ``iters / blocks`` calls, so a drift of the machine's speed hits them alike.
+    r = ``steps``. The call gets the env's own observation.
     """
-    obs = env.reset(0)
+    state = {"obs": env.reset(0)}
     home = env.home_posture
 
-    def call(policy: LearnedPolicy) -> float:
-        nonlocal obs
+    def observe(_i: int) -> dict:
         for i in range(steps):
             obs, _r, done, trunc, _info = env.step(home, render=i == steps - 1)
-            if done or trunc:
-                obs = env.reset(0)
-        t = time.perf_counter()
-        policy.predict_chunk(obs)
-        return (time.perf_counter() - t) * 1e3
+            state["obs"] = env.reset(0) if done or trunc else obs
+        return state["obs"]
 
-    ms: dict[str, list[float]] = {label: [] for label in policies}
-    for policy in policies.values():
-        for _ in range(warmup):
-            call(policy)
-    for _ in range(blocks):
-        for label, policy in policies.items():
-            ms[label] += [call(policy) for _ in range(max(1, iters // blocks))]
-    return {label: _percentiles(v) for label, v in ms.items()}
+    return timed_in_turns(policies, observe, iters, warmup, blocks)
 
 
 def _loop_env(size: int, cameras: tuple[str, ...]):
