@@ -193,7 +193,9 @@ def evaluate(cfg: EvalConfig) -> dict[str, Any]:
     )
     params, kind, source = None, "expert", "expert"
     if cfg.checkpoint != "expert":
-        loaded = loader.load()  # fail fast, in this process, on a checkpoint that does not fit
+        # fail fast, in this process, on a checkpoint that does not fit (its features are all the check
+        # reads: the traced graph is built, and checked, where the episodes run)
+        loaded = dataclasses.replace(loader, jit=False).load()
         check_fits(loaded, list(cfg.sim.cameras), cfg.sim.image_size, cfg.robot.name, fps)
         params, kind, source = loaded.params, loaded.kind, loaded.source
         del loaded
