@@ -33,6 +33,12 @@ def setup() -> Path:
     return ROOT
 
 
+def usage_error(message: str) -> None:
+    """Exit with code 2 (a usage error) and ``message`` as one line on stderr."""
+    print(f"error: {message}", file=sys.stderr)
+    raise SystemExit(2)
+
+
 def _proc_field(path: str, key: str) -> str | None:
     """The value of the first ``key: value`` line of a /proc file (None when absent or unreadable)."""
     try:

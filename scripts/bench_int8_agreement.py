@@ -22,7 +22,7 @@ import json
 from pathlib import Path
 
 import torch
-from _benchenv import machine, setup  # noqa: E402
+from _benchenv import machine, setup, usage_error  # noqa: E402
 
 setup()
 
@@ -30,20 +30,21 @@ from bench_policies import timed_in_turns  # noqa: E402
 from torch import nn  # noqa: E402
 
 from vla.data.atomic import atomic_write_json  # noqa: E402
+from vla.errors import VLAError  # noqa: E402
 from vla.policies import LearnedPolicy, quantize_dynamic_int8  # noqa: E402
 from vla.policies.checkpoint import load_policy  # noqa: E402
+from vla.sim.tasks import load_task  # noqa: E402
 
 
-def observations(model, task: str, episodes: int, seed: int) -> list[dict]:
+def observations(model, task, episodes: int, seed: int) -> list[dict]:
     """The observations float32 ``model`` re-planned from in ``episodes`` closed-loop episodes."""
     from vla.rollout.executor import ExecutorConfig, make_executor
     from vla.rollout.runner import run_episode
     from vla.sim.config import SimConfig
     from vla.sim.env import G1TableEnv
-    from vla.sim.tasks import load_task
 
     size = int(model.features.image_size[0])
-    env = G1TableEnv(SimConfig(image_size=size, cameras=list(model.config.cameras)), task=load_task(task))
+    env = G1TableEnv(SimConfig(image_size=size, cameras=list(model.config.cameras)), task=task)
     policy = LearnedPolicy(model, num_threads=1, jit=True)
     executor = make_executor(ExecutorConfig(), keep_observations=True)
     obs = []
@@ -82,9 +83,15 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=300000, help="episode i uses seed + i (not eval's 100000+i)")
     ap.add_argument("--out", type=Path, default=None, help="write the results as JSON here")
     args = ap.parse_args()
+    if args.episodes < 1:
+        usage_error(f"--episodes {args.episodes}: need at least one episode")
     torch.set_num_threads(1)
-    model = load_policy(args.checkpoint).eval()
-    obs = observations(model, args.task, args.episodes, args.seed)
+    try:
+        model = load_policy(args.checkpoint).eval()
+        task = load_task(args.task)
+    except VLAError as ex:
+        usage_error(" ".join(str(ex).split()))
+    obs = observations(model, task, args.episodes, args.seed)
     ref = outputs(model, obs)
     own = tuple(model.int8_float_modules)
     variants = {f"default int8 ({len(own)} Linears float32)": own, "every Linear int8": ()}

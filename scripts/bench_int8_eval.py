@@ -22,10 +22,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
-from _benchenv import ROOT, VLA, machine, run, setup  # noqa: E402
+from _benchenv import ROOT, VLA, machine, run, setup, usage_error  # noqa: E402
 
 setup()
 
@@ -42,12 +41,6 @@ def run_ok(cmd: list[str]) -> float:
     if rc != 0:
         raise SystemExit(f"command failed (exit {rc}): {' '.join(cmd)}")
     return seconds
-
-
-def usage_error(message: str) -> None:
-    """Exit with code 2 (a usage error) and ``message`` as one line on stderr."""
-    print(f"error: {message}", file=sys.stderr)
-    raise SystemExit(2)
 
 
 def order(block: int) -> tuple[str, str]:

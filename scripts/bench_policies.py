@@ -32,10 +32,11 @@ from pathlib import Path
 import numpy as np
 import torch
 import yaml
-from _benchenv import ROOT, machine, setup  # noqa: E402
+from _benchenv import ROOT, machine, setup, usage_error  # noqa: E402
 
 setup()
 
+from vla.errors import VLAError  # noqa: E402
 from vla.keys import ACTION, OBS_HEAD, OBS_STATE, OBS_WRIST, TASK  # noqa: E402
 from vla.policies import LearnedPolicy, Normalization, PolicyFeatures, make_policy, quantize_dynamic_int8  # noqa: E402
 
@@ -144,7 +145,10 @@ def _models(args):
         from vla.policies.checkpoint import load_policy
 
         for ck in args.checkpoint:
-            model = load_policy(str(ck)).eval()
+            try:
+                model = load_policy(str(ck)).eval()
+            except VLAError as ex:
+                usage_error(" ".join(str(ex).split()))
             yield f"{model.name}:{Path(ck).name}", int(model.features.image_size[0]), model
         return
     for size in args.sizes:
