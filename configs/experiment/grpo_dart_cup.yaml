@@ -37,6 +37,16 @@
 # validation 64, 48, 55, 55, 56, 39, 50, 65, 83/200. Selected: iteration 87, test 41/100 (+9). Extended
 # afterwards (bench_grpo --resume --minutes 90, decided after seeing the 75-min result) to 105 iterations:
 # test 51, 30, 38/100 at iterations 90, 100, 105, validation 96, 46, 49/200; selected iteration 90, +19.
+# Session 12, planned and committed before the run (run 5): run 4's start and settings (step-8000 start,
+# T 0.4, lr 5e-5, kl_coef 0.1, 8 groups of 8, loss_agg rollout), seed 4, the full 90 minutes from the
+# outset, rollouts cut at max_steps=330 of the task's 420 (over run 4's 1,189 successful eval episodes, 95%
+# ended by step 325), greedy evals every 10 iterations, selection on the same 200 validation episodes; run
+# 4's baseline evals (test 32/100, validation 58/200) are reused. Into bench_step8000_seed4:
+#   scripts/bench_grpo.py --checkpoint data/experiments/grpo_dart_cup/tiny_tokens/checkpoints/008000
+#     --task pick_red_cup --out data/experiments/grpo_dart_cup/bench_step8000_seed4 --minutes 90
+#     --iterations 200 --groups 8 --group-size 8 --temperature 0.4 --lr 5e-5 --seed 4 --workers 2
+#     --episodes 100 --eval-every 10 --val-seed 200000 --val-episodes 200 --set sim.image_size=64
+#     --grpo-set loss_agg=rollout --grpo-set kl_coef=0.1 --grpo-set max_steps=330
 name: grpo_dart_cup
 root: data/experiments/grpo_dart_cup
 stages:
