@@ -20,6 +20,12 @@ Steps (each a real CLI run, so the numbers are what a user gets):
    with the best validation success is selected (early stopping, ties to the earliest iteration): its
    test success is the reported result (``summary.json: selected``). ``--eval-only`` runs steps 1, 3 and 4
    over the finished run in ``--out`` without training.
+5. With ``--average K``: for every checkpoint of step 3 (iteration i), the uniform average of the weights
+   of iterations max(1, i - K + 1)..i (``vla.policies.average_checkpoints``, written to
+   ``<out>/averaged<K>/<i>``) is a candidate too. With ``--val-seed`` it is evaluated on the validation
+   seeds and joins the selection (ties: the earliest iteration, the plain checkpoint before the
+   average); an average is evaluated on the test seeds only when it is selected. Without ``--val-seed``
+   every average is evaluated on the test seeds.
 
 ``--resume`` continues the GRPO run of an earlier call into the same ``--out`` (``vla grpo resume=true``:
 its optimizer, RNG and last checkpoint) with ``--minutes`` as the budget of all segments together: the
@@ -78,6 +84,22 @@ def evaluate(ckpt: Path, out: Path, args: argparse.Namespace, seed: int | None =
     return _summary(ckpt, json.loads((out / "metrics.json").read_text()), args, " ".join(cmd))
 
 
+def averaged_checkpoint(run_dir: Path, it: int, window: int, out: Path) -> Path | None:
+    """``<out>/averaged<window>/<it:06d>``: the weight average of the run's checkpoints of iterations
+    max(1, it - window + 1)..it (those present; None when none is), reused when it already averages
+    exactly those."""
+    from vla.policies import average_checkpoints, read_meta
+
+    members = [run_dir / "checkpoints" / f"{i:06d}" for i in range(max(1, it - window + 1), it + 1)]
+    members = [m.resolve() for m in members if m.exists()]
+    if not members:
+        return None
+    dest = out / f"averaged{window}" / f"{it:06d}"
+    if dest.exists() and read_meta(dest).get("averaged_from") == [str(m) for m in members]:
+        return dest
+    return average_checkpoints(members, out / f"averaged{window}", step=it)
+
+
 def read_eval(ckpt: Path, done: Path, args: argparse.Namespace) -> dict:
     """The finished eval in ``done`` of the same checkpoint, seeds and episodes (checked against its
     config), summarized as ``evaluate`` does."""
@@ -129,7 +151,14 @@ def _summary(ckpt: Path, m: dict, args: argparse.Namespace, command: str) -> dic
     }
 
 
-def plot(rows: list[dict], evals: dict[int, dict], path: Path, vals: dict[int, dict] | None = None) -> None:
+def plot(
+    rows: list[dict],
+    evals: dict[int, dict],
+    path: Path,
+    vals: dict[int, dict] | None = None,
+    averaged: dict[int, dict] | None = None,
+    window: int = 0,
+) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -156,6 +185,16 @@ def plot(rows: list[dict], evals: dict[int, dict], path: Path, vals: dict[int, d
         vi = sorted(vals)
         vr = [vals[i]["success_rate"] for i in vi]
         ax.plot(vi, vr, "s--", alpha=0.7, label="greedy eval, validation seeds")
+    if averaged:
+        ai = sorted(averaged)
+        seeds = "validation" if vals else "test"
+        ax.plot(
+            ai,
+            [averaged[i]["success_rate"] for i in ai],
+            "^:",
+            alpha=0.7,
+            label=f"average of the last {window} iterations' weights, {seeds} seeds",
+        )
     ax.set_xlabel("GRPO iteration")
     ax.set_ylabel("success rate")
     ax.set_ylim(-0.02, 1.02)
@@ -201,6 +240,14 @@ def main() -> None:
         action="store_true",
         help="run no GRPO: evaluate the finished run in --out (its summary.json) again, e.g. with --val-seed",
     )
+    ap.add_argument(
+        "--average",
+        type=int,
+        default=0,
+        metavar="K",
+        help="also evaluate, at every evaluated iteration i, the average of the weights of iterations "
+        "i-K+1..i (a candidate in the validation selection; 0: none)",
+    )
     ap.add_argument("--set", action="append", default=[], help="extra override for grpo and eval")
     ap.add_argument("--grpo-set", action="append", default=[], help="extra override for grpo only")
     ap.add_argument(
@@ -219,6 +266,8 @@ def main() -> None:
     segments: list[float] = []
     commands: list[str] = []
     earlier_evals: dict[int, dict] = {}
+    if args.average < 0:
+        raise SystemExit(f"--average must be >= 0 (0: no averaged checkpoints), got {args.average}")
     if args.resume and args.eval_only:
         raise SystemExit("--resume and --eval-only exclude each other: pick one")
     if args.val_seed is not None:
@@ -302,17 +351,47 @@ def main() -> None:
         evals.setdefault(it, e)
     final = evals[last_it]
     gain = 100.0 * (final["success_rate"] - base["success_rate"])
+
+    K = args.average
+    avg_ckpts: dict[int, Path] = {}
+    avg_vals: dict[int, dict] = {}
+    avg_evals: dict[int, dict] = {}
+    if K > 0:
+        console.rule(f"4. averages of the last {K} iterations' weights")
+        for it in sorted(i for i in evals if i > 0):
+            ck = averaged_checkpoint(run_dir, it, K, out)
+            if ck is None:
+                continue
+            avg_ckpts[it] = ck
+            if args.val_seed is not None:
+                avg_vals[it] = eval_once(ck, out / f"val_avg{K}_it{it:03d}", args, args.val_seed)
+            else:
+                avg_evals[it] = eval_once(ck, out / f"eval_avg{K}_it{it:03d}", args)
+
     selected = None
     if vals:
-        best = max(vals, key=lambda i: (vals[i]["successes"], -i))
+        # candidates (successes, -iteration, plain before averaged): ties go to the earliest, plain first
+        pool = [(vals[i]["successes"], -i, 1, i) for i in vals]
+        pool += [(avg_vals[i]["successes"], -i, 0, i) for i in avg_vals]
+        _, _, plain, best = max(pool)
         n_val = _episodes(args, args.val_seed)
+        if plain:
+            val_best, test_best, name = vals[best], evals[best], f"iteration {best}"
+        else:
+            val_best = avg_vals[best]
+            avg_evals[best] = eval_once(avg_ckpts[best], out / f"eval_avg{K}_it{best:03d}", args)
+            test_best, name = avg_evals[best], f"the average of iterations {max(1, best - K + 1)}..{best}"
         selected = {
             "iteration": best,
+            "averaged": not plain,
+            "candidate": name,
             "rule": f"best validation success on seeds {args.val_seed}..{args.val_seed + n_val - 1} "
-            "among the evaluated checkpoints and the BC start (ties: the earliest)",
-            "validation": vals[best],
-            "test": evals[best],
-            "gain_points": 100.0 * (evals[best]["success_rate"] - base["success_rate"]),
+            "among the evaluated checkpoints and the BC start"
+            + (f" and the averages of each one's last {K} iterations" if K > 0 else "")
+            + " (ties: the earliest, a checkpoint before an average)",
+            "validation": val_best,
+            "test": test_best,
+            "gain_points": 100.0 * (test_best["success_rate"] - base["success_rate"]),
         }
     summary = {
         "task": args.task,
@@ -328,11 +407,18 @@ def main() -> None:
         "evals": {str(k): v for k, v in evals.items()},
         "eval_seeds": f"{args.eval_seed}..{args.eval_seed + args.episodes - 1} (GRPO's are >= 1000000)",
     }
+    if K > 0:
+        summary["averaged"] = {
+            "window": K,
+            "checkpoints": {str(k): str(v) for k, v in avg_ckpts.items()},
+            "validation": {str(k): v for k, v in avg_vals.items()},
+            "evals": {str(k): v for k, v in avg_evals.items()},
+        }
     if selected is not None:
         summary["validation"] = {str(k): v for k, v in vals.items()}
         summary["selected"] = selected
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-    plot(rows, evals, out / "success_per_iteration.png", vals)
+    plot(rows, evals, out / "success_per_iteration.png", vals, avg_vals or avg_evals, K)
     lines = [
         f"# GRPO on {args.task}",
         "",
@@ -346,7 +432,7 @@ def main() -> None:
         f"- gain: {gain:+.1f} points",
         *(
             [
-                f"- selected on validation: iteration {selected['iteration']} ({selected['rule']}): "
+                f"- selected on validation: {selected['candidate']} ({selected['rule']}): "
                 f"validation {selected['validation']['successes']}/{selected['validation']['episodes']}, "
                 f"test {selected['test']['successes']}/{selected['test']['episodes']} "
                 f"CI95 {selected['test']['ci95']}, gain {selected['gain_points']:+.1f} points"
@@ -362,7 +448,8 @@ def main() -> None:
     (out / "report.md").write_text("\n".join(lines) + "\n")
 
     table = Table(title=f"GRPO on {args.task} (greedy eval, seeds {summary['eval_seeds']})")
-    for c in ("iteration", "success", "CI95", *(["validation"] if vals else [])):
+    avg_cols = [f"avg {K} validation"] if avg_vals else [f"avg {K} test"] if avg_evals else []
+    for c in ("iteration", "success", "CI95", *(["validation"] if vals else []), *avg_cols):
         table.add_column(c, justify="right")
     for it, e in sorted(evals.items()):
         ci = e["ci95"] or [float("nan")] * 2
@@ -372,12 +459,17 @@ def main() -> None:
             f"{e['successes']}/{e['episodes']} = {e['success_rate']:.2f}",
             f"[{ci[0]:.2f}, {ci[1]:.2f}]",
             *([f"{v['successes']}/{v['episodes']}" if v else "-"] if vals else []),
+            *(
+                [f"{a['successes']}/{a['episodes']}" if (a := (avg_vals or avg_evals).get(it)) else "-"]
+                if avg_cols
+                else []
+            ),
         )
     console.print(table)
     console.print(f"gain {gain:+.1f} points in {grpo_s / 60:.1f} min of GRPO; wrote {out / 'summary.json'}")
     if selected is not None:
         console.print(
-            f"selected on validation: iteration {selected['iteration']}, test gain "
+            f"selected on validation: {selected['candidate']}, test gain "
             f"{selected['gain_points']:+.1f} points"
         )
 

@@ -20,6 +20,7 @@ from vla.policies import (
     Normalization,
     Policy,
     PolicyFeatures,
+    average_checkpoints,
     collate_observations,
     load_policy,
     load_train_state,
@@ -320,6 +321,46 @@ def test_checkpoint_missing_or_corrupt_files_are_named(tmp_path: Path, data):
     (path / "meta.json").write_text("{not json")
     with pytest.raises(DataError, match="meta.json is corrupt"):
         load_policy(path)
+
+
+def test_average_checkpoints_is_the_mean_of_the_weights_and_refuses_other_policies(tmp_path: Path, data):
+    batch, norm = data
+    models = []
+    for seed in (0, 1, 2):
+        models.append(build("tiny_tokens", norm, seed=seed))
+    paths = [
+        save_checkpoint(tmp_path / "run", m, step=i + 1, extra_meta={"grpo": {"iteration": i + 1}})
+        for i, m in enumerate(models)
+    ]
+    out = average_checkpoints(paths, tmp_path / "avg", step=3)
+    assert out == tmp_path / "avg" / "000003" and not (tmp_path / "avg" / "last").exists()
+    avg = load_policy(out)
+    states = [m.state_dict() for m in models]
+    floats = 0
+    for k, v in avg.state_dict().items():
+        if v.is_floating_point():
+            floats += 1
+            mean = sum(s[k].double() for s in states) / 3
+            torch.testing.assert_close(v, mean.to(v.dtype), rtol=1e-6, atol=1e-7)
+        else:
+            assert torch.equal(v, states[-1][k])
+    assert floats > 10
+    # the weights really moved: the average is none of its members
+    k0 = next(k for k, v in states[0].items() if v.is_floating_point() and v.numel() > 100)
+    assert all(not torch.equal(avg.state_dict()[k0], s[k0]) for s in states)
+    meta = read_meta(out)
+    assert meta["averaged_from"] == [str(p.resolve()) for p in paths]
+    assert meta["grpo"] == {"iteration": 3} and meta["step"] == 3 and meta["has_token_head"]
+    with torch.no_grad():
+        assert avg.predict_chunk(batch).shape == models[0].predict_chunk(batch).shape
+
+    wider = make_policy({**CONFIGS["tiny_tokens"], "hidden_dim": 48}, norm, FEATURES)
+    other = save_checkpoint(tmp_path / "other", wider, step=1)
+    with pytest.raises(DataError, match="their config differs"):
+        average_checkpoints([other, paths[0]], tmp_path / "avg", step=9)
+    with pytest.raises(DataError, match="does not exist"):
+        average_checkpoints([tmp_path / "nope", paths[0]], tmp_path / "avg", step=9)
+    assert not (tmp_path / "avg" / "000009").exists()
 
 
 def test_state_dict_flattening_round_trip():

@@ -47,6 +47,13 @@
 #     --iterations 200 --groups 8 --group-size 8 --temperature 0.4 --lr 5e-5 --seed 4 --workers 2
 #     --episodes 100 --eval-every 10 --val-seed 200000 --val-episodes 200 --set sim.image_size=64
 #     --grpo-set loss_agg=rollout --grpo-set kl_coef=0.1 --grpo-set max_steps=330
+# Amended while run 5's GRPO was at iteration 5, before any of its evals: run 4's greedy success swung by
+# 25 points between checkpoints 10 iterations apart (validation 96/200 at 90, 46/200 at 100), so the
+# selection pool also holds, at every evaluated iteration i, the uniform average of the weights of
+# iterations i-9..i (checkpoint averaging, vla.policies.average_checkpoints), evaluated on the same
+# validation seeds; the selected candidate's test success is run 5's result (the plain checkpoints'
+# selection is reported beside it). After the run:
+#   scripts/bench_grpo.py <the same arguments> --eval-only --average 10
 name: grpo_dart_cup
 root: data/experiments/grpo_dart_cup
 stages:

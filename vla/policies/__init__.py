@@ -2,11 +2,12 @@
 
 Public API (see each module): :class:`VLAPolicy`, :class:`LearnedPolicy`, :class:`Policy`,
 :class:`PolicyFeatures`, :class:`Normalization`, :func:`make_policy`, :func:`policy_config_from_dict`,
-:func:`save_checkpoint`, :func:`load_policy`, :func:`quantize_dynamic_int8`.
+:func:`save_checkpoint`, :func:`load_policy`, :func:`average_checkpoints`, :func:`quantize_dynamic_int8`.
 """
 
 from vla.policies.base import LearnedPolicy, Policy, PolicyFeatures, VLAPolicy, collate_observations
 from vla.policies.checkpoint import (
+    average_checkpoints,
     load_policy,
     load_train_state,
     read_features,
@@ -26,6 +27,7 @@ __all__ = [
     "Policy",
     "PolicyFeatures",
     "VLAPolicy",
+    "average_checkpoints",
     "collate_observations",
     "load_policy",
     "load_train_state",

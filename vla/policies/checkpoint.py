@@ -285,6 +285,58 @@ def load_policy(path: str | Path, device: str | torch.device = "cpu") -> VLAPoli
     return model.to(device).eval()
 
 
+OWN_META = ("format", "step", "policy", "features", "num_params", "has_token_head", "chunk_size")
+"""The meta.json keys :func:`save_checkpoint` writes itself (the rest is the caller's ``extra_meta``)."""
+
+
+def average_checkpoints(
+    paths: list[str | Path], checkpoints_dir: str | Path, *, step: int, update_last: bool = False
+) -> Path:
+    """Average the weights of ``paths`` (uniformly; checkpoint averaging as fairseq's
+    ``average_checkpoints.py`` or LAWA, the latest-weight average of Kaddour 2022) into
+    ``<checkpoints_dir>/<step:06d>/``, a checkpoint that eval loads like any other; returns its dir.
+
+    Every checkpoint must be the same policy: the same config, features and normalization, else a
+    one-line :class:`DataError` names the first one that differs. Floating-point tensors are averaged
+    in float64 and cast back; any other tensor (integer buffers) must be equal in all of them. The meta
+    of the last path is kept (dataset, robot, train, grpo, ...) with ``averaged_from``: the step dirs
+    averaged, in order. No train state is written: an average is evaluated, not resumed."""
+    if not paths:
+        raise DataError("average_checkpoints needs at least one checkpoint")
+    dirs = [resolve_checkpoint_dir(p) for p in paths]
+    ref_dir = dirs[-1]
+    ref = load_policy(ref_dir)
+    ref_cfg, ref_norm = ref.config.to_dict(), ref.normalization.to_json()
+    ref_meta = read_meta(ref_dir)
+    totals = {
+        k: v.detach().to(torch.float64).clone() for k, v in ref.state_dict().items() if v.is_floating_point()
+    }
+    for d in dirs[:-1]:
+        m = load_policy(d)
+        for what, a, b in (
+            ("policy", m.name, ref.name),
+            ("config", m.config.to_dict(), ref_cfg),
+            ("features", m.features.to_dict(), ref.features.to_dict()),
+            ("normalization", m.normalization.to_json(), ref_norm),
+        ):
+            if a != b:
+                raise DataError(
+                    f"cannot average {d} with {ref_dir}: their {what} differs (average one run's checkpoints)"
+                )
+        for k, v in m.state_dict().items():
+            if k in totals:
+                totals[k] += v.detach().to(torch.float64)
+            elif not torch.equal(v, ref.state_dict()[k]):
+                raise DataError(f"cannot average {d} with {ref_dir}: their non-float tensor {k} differs")
+    state = ref.state_dict()
+    with torch.no_grad():
+        for k, total in totals.items():
+            state[k].copy_((total / len(dirs)).to(state[k].dtype))
+    extra = {k: v for k, v in ref_meta.items() if k not in OWN_META}
+    extra["averaged_from"] = [str(d) for d in dirs]
+    return save_checkpoint(checkpoints_dir, ref, step=step, extra_meta=extra, update_last=update_last)
+
+
 def load_train_state(path: str | Path) -> Any | None:
     """The ``train_state`` object saved with the checkpoint at ``path``, or None if it has none."""
     from safetensors import SafetensorError
