@@ -54,6 +54,12 @@
 # validation seeds; the selected candidate's test success is run 5's result (the plain checkpoints'
 # selection is reported beside it). After the run:
 #   scripts/bench_grpo.py <the same arguments> --eval-only --average 10
+# Measured (run 5): 126 iterations (9,608 rollouts) in 90.1 min, KL to the start 0.028 at the end; test
+# 28, 39, 45, 33, 34, 49, 23, 34, 39, 40, 51, 38/100 at iterations 10..120 and 51/100 at 126; validation
+# 40, 73, 80, 50, 60, 82, 36, 66, 74, 68, 95, 64/200 and 74/200 (BC: 58/200). The plain checkpoints'
+# selection: iteration 110 (validation 95/200), test 51/100 (CI 41-61%), +19.
+# The averages (--average 10) scored 56, 50, 62, 47, 57, 89, 67, 71, 71, 65, 86, 64, 74/200 on validation
+# at the same iterations: none beat iteration 110's 95, so the amended rule also selects it: +19.
 name: grpo_dart_cup
 root: data/experiments/grpo_dart_cup
 stages:
