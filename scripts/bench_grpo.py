@@ -44,7 +44,7 @@ import argparse
 import json
 from pathlib import Path
 
-from _benchenv import ROOT, VLA, run, setup  # noqa: E402
+from _benchenv import ROOT, VLA, run, setup, usage_error  # noqa: E402
 
 setup()
 
@@ -261,20 +261,19 @@ def main() -> None:
     args = ap.parse_args()
 
     out = (ROOT / args.out).resolve() if not Path(args.out).is_absolute() else Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     run_dir = out / "grpo_run"
     segments: list[float] = []
     commands: list[str] = []
     earlier_evals: dict[int, dict] = {}
     if args.average < 0:
-        raise SystemExit(f"--average must be >= 0 (0: no averaged checkpoints), got {args.average}")
+        usage_error(f"--average must be >= 0 (0: no averaged checkpoints), got {args.average}")
     if args.resume and args.eval_only:
-        raise SystemExit("--resume and --eval-only exclude each other: pick one")
+        usage_error("--resume and --eval-only exclude each other: pick one")
     if args.val_seed is not None:
         n_val = _episodes(args, args.val_seed)
         lo, hi = sorted([(args.eval_seed, args.episodes), (args.val_seed, n_val)])
         if lo[0] + lo[1] > hi[0]:
-            raise SystemExit(
+            usage_error(
                 f"--val-seed {args.val_seed} (--val-episodes {n_val}) overlaps the test seeds "
                 f"{args.eval_seed}..{args.eval_seed + args.episodes - 1}: pick validation seeds apart"
             )
@@ -282,7 +281,7 @@ def main() -> None:
         flag = "--resume" if args.resume else "--eval-only"
         prev = out / "summary.json"
         if not prev.exists():
-            raise SystemExit(f"{flag}: {prev} does not exist; run once without {flag} first")
+            usage_error(f"{flag}: {prev} does not exist; run once without {flag} first")
         old = json.loads(prev.read_text())
         segments = [float(x) for x in old.get("grpo_segments_seconds", [old["grpo_seconds"]])]
         commands = list(old.get("grpo_commands", [old["grpo_command"]]))
@@ -290,8 +289,9 @@ def main() -> None:
     limit_s = 60.0 * args.minutes - sum(segments)
     if limit_s <= 0 and not args.eval_only:
         used = sum(segments) / 60
-        raise SystemExit(f"--resume: earlier segments used {used:.1f} of {args.minutes} minutes")
+        usage_error(f"--resume: earlier segments used {used:.1f} of {args.minutes} minutes")
 
+    out.mkdir(parents=True, exist_ok=True)
     console.rule("1. baseline: greedy eval of the BC checkpoint")
     ckpt = Path(args.checkpoint)
     if args.baseline_eval is not None:

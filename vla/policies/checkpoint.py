@@ -152,6 +152,19 @@ def _point_last(checkpoints_dir: Path, name: str) -> None:
         os.replace(tmp, last)
 
 
+def _own_meta(model: VLAPolicy, step: int) -> dict[str, Any]:
+    """The meta.json entries :func:`save_checkpoint` writes itself (``extra_meta`` adds the rest)."""
+    return {
+        "format": FORMAT,
+        "step": int(step),
+        "policy": model.name,
+        "features": model.features.to_dict(),
+        "num_params": model.num_params(),
+        "has_token_head": bool(model.has_token_head),
+        "chunk_size": model.chunk_size,
+    }
+
+
 def save_checkpoint(
     checkpoints_dir: str | Path,
     model: VLAPolicy,
@@ -181,16 +194,7 @@ def save_checkpoint(
         save_file(state, str(tmp / MODEL_FILE), metadata={"format": "pt", "policy": model.name})
         _write_text(tmp / CONFIG_FILE, yaml.safe_dump(model.config.to_dict(), sort_keys=False))
         _write_text(tmp / NORM_FILE, model.normalization.to_json())
-        meta = {
-            "format": FORMAT,
-            "step": int(step),
-            "policy": model.name,
-            "features": model.features.to_dict(),
-            "num_params": model.num_params(),
-            "has_token_head": bool(model.has_token_head),
-            "chunk_size": model.chunk_size,
-            **(extra_meta or {}),
-        }
+        meta = {**_own_meta(model, step), **(extra_meta or {})}
         _write_text(tmp / META_FILE, json.dumps(meta, indent=1))
         if train_state is not None:
             tensors, tmeta = state_dict_to_safetensors(train_state)
@@ -285,10 +289,6 @@ def load_policy(path: str | Path, device: str | torch.device = "cpu") -> VLAPoli
     return model.to(device).eval()
 
 
-OWN_META = ("format", "step", "policy", "features", "num_params", "has_token_head", "chunk_size")
-"""The meta.json keys :func:`save_checkpoint` writes itself (the rest is the caller's ``extra_meta``)."""
-
-
 def average_checkpoints(
     paths: list[str | Path], checkpoints_dir: str | Path, *, step: int, update_last: bool = False
 ) -> Path:
@@ -308,9 +308,8 @@ def average_checkpoints(
     ref = load_policy(ref_dir)
     ref_cfg, ref_norm = ref.config.to_dict(), ref.normalization.to_json()
     ref_meta = read_meta(ref_dir)
-    totals = {
-        k: v.detach().to(torch.float64).clone() for k, v in ref.state_dict().items() if v.is_floating_point()
-    }
+    state = ref.state_dict()
+    totals = {k: v.detach().to(torch.float64).clone() for k, v in state.items() if v.is_floating_point()}
     for d in dirs[:-1]:
         m = load_policy(d)
         for what, a, b in (
@@ -326,13 +325,13 @@ def average_checkpoints(
         for k, v in m.state_dict().items():
             if k in totals:
                 totals[k] += v.detach().to(torch.float64)
-            elif not torch.equal(v, ref.state_dict()[k]):
+            elif not torch.equal(v, state[k]):
                 raise DataError(f"cannot average {d} with {ref_dir}: their non-float tensor {k} differs")
-    state = ref.state_dict()
     with torch.no_grad():
         for k, total in totals.items():
             state[k].copy_((total / len(dirs)).to(state[k].dtype))
-    extra = {k: v for k, v in ref_meta.items() if k not in OWN_META}
+    own = _own_meta(ref, step)
+    extra = {k: v for k, v in ref_meta.items() if k not in own}
     extra["averaged_from"] = [str(d) for d in dirs]
     return save_checkpoint(checkpoints_dir, ref, step=step, extra_meta=extra, update_last=update_last)
 
