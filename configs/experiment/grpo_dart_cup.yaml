@@ -60,6 +60,20 @@
 # selection: iteration 110 (validation 95/200), test 51/100 (CI 41-61%), +19.
 # The averages (--average 10) scored 56, 50, 62, 47, 57, 89, 67, 71, 71, 65, 86, 64, 74/200 on validation
 # at the same iterations: none beat iteration 110's 95, so the amended rule also selects it: +19.
+# Session 13, planned and committed before the run (run 6). Runs 2, 4 and 5 started from 36, 32 and 32/100
+# and their validation selections all ended at 50-51/100 on the test seeds; run 3 started at 47 and ended
+# at 55. So, as session 10 planned, this run starts lower: the BC run above resumed from its step-4000
+# state (tiny_tokens_from4000, the same config, save_every=1000; resuming repeats the uninterrupted run,
+# which step 8000 checks), and the start is the earliest of its steps 5000, 6000, 7000 whose greedy test
+# success (seeds 100000..100099) lies within 20-80/100 (step 8000 if none does). Conditioning on crossing
+# 20 biases that start's measured success up, so the gain below is, if anything, understated. Run 5's
+# settings otherwise, seed 5, 90 minutes, greedy evals every 10 iterations, selection on the same 200
+# validation episodes among the plain checkpoints (run 5's averages never beat its best checkpoint):
+#   scripts/bench_grpo.py --checkpoint data/experiments/grpo_dart_cup/tiny_tokens_from4000/checkpoints/<step>
+#     --task pick_red_cup --out data/experiments/grpo_dart_cup/bench_low_start_seed5 --minutes 90
+#     --iterations 200 --groups 8 --group-size 8 --temperature 0.4 --lr 5e-5 --seed 5 --workers 2
+#     --episodes 100 --eval-every 10 --val-seed 200000 --val-episodes 200 --set sim.image_size=64
+#     --grpo-set loss_agg=rollout --grpo-set kl_coef=0.1 --grpo-set max_steps=330
 name: grpo_dart_cup
 root: data/experiments/grpo_dart_cup
 stages:
