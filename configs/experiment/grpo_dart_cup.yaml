@@ -74,6 +74,13 @@
 #     --iterations 200 --groups 8 --group-size 8 --temperature 0.4 --lr 5e-5 --seed 5 --workers 2
 #     --episodes 100 --eval-every 10 --val-seed 200000 --val-episodes 200 --set sim.image_size=64
 #     --grpo-set loss_agg=rollout --grpo-set kl_coef=0.1 --grpo-set max_steps=330
+# Measured (run 6): step 5000 scored 22/100 on the test seeds (41/200 validation), so the run started
+# there (the resumed BC run's step 8000 equals the original's bit for bit). Sampled success at T 0.4 stayed
+# at 0.10-0.13 per 10 iterations (the start's was 0.08-0.15), so dynamic filtering resampled about half the
+# groups: 61 iterations (7,408 rollouts) in 90 min, the 61st finishing after the stop signal (92.0 min),
+# KL to the start 0.018. Test 20, 24, 29, 24, 10, 14/100 at iterations 10..60 and 23/100 at 61; validation
+# 20, 38, 43, 32, 18, 27, 26/200. Selected: iteration 30 (validation 43/200), test 29/100 (CI 21-39%), +7.
+# The lower start learned less, not more: at 22/100 too few rollouts succeed for the group advantages.
 name: grpo_dart_cup
 root: data/experiments/grpo_dart_cup
 stages:
