@@ -81,6 +81,21 @@
 # KL to the start 0.018. Test 20, 24, 29, 24, 10, 14/100 at iterations 10..60 and 23/100 at 61; validation
 # 20, 38, 43, 32, 18, 27, 26/200. Selected: iteration 30 (validation 43/200), test 29/100 (CI 21-39%), +7.
 # The lower start learned less, not more: at 22/100 too few rollouts succeed for the group advantages.
+# Run 7 (session 14), planned before it ran: back at run 5's start (step 8000 of tiny_tokens, 32/100 test,
+# 58/200 validation, both evals reused), with the learning rate front-loaded: lr 1e-4 decaying linearly to
+# 0.1x at iteration 121 (lr_decay_iterations=120 lr_min_ratio=0.1; mean 5.5e-5 over run 5's 126
+# iterations, about run 5's constant 5e-5). Why: at 1e-4 without an anchor (sessions 7-8) the gain came in
+# 40 min and then collapsed; kl_coef 0.1 held run 5's KL at 0.02-0.03; the decay held run 3's gains late,
+# where run 5's checkpoints swung by up to 26 points. Run 5's settings otherwise (T 0.4, kl_coef 0.1, 8x8,
+# loss_agg rollout, max_steps 330), seed 6, 90 minutes, evals every 10 iterations, selection on the same
+# 200 validation episodes among the plain checkpoints:
+#   scripts/bench_grpo.py --checkpoint data/experiments/grpo_dart_cup/tiny_tokens/checkpoints/008000
+#     --task pick_red_cup --out data/experiments/grpo_dart_cup/bench_lr_decay_seed6 --minutes 90
+#     --iterations 200 --groups 8 --group-size 8 --temperature 0.4 --lr 1e-4 --seed 6 --workers 2
+#     --episodes 100 --eval-every 10 --val-seed 200000 --val-episodes 200 --set sim.image_size=64
+#     --grpo-set loss_agg=rollout --grpo-set kl_coef=0.1 --grpo-set max_steps=330
+#     --grpo-set lr_decay_iterations=120 --grpo-set lr_min_ratio=0.1
+#     --baseline-eval data/experiments/grpo_dart_cup/bench_step8000_seed4/eval_bc
 name: grpo_dart_cup
 root: data/experiments/grpo_dart_cup
 stages:
