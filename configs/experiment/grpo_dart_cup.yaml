@@ -99,6 +99,12 @@
 #     --grpo-set loss_agg=rollout --grpo-set kl_coef=0.1 --grpo-set max_steps=330
 #     --grpo-set lr_decay_iterations=75 --grpo-set lr_min_ratio=0.1
 #     --baseline-eval data/experiments/grpo_dart_cup/bench_step8000_seed4/eval_bc
+# Measured (run 7): 83 iterations (6,648 rollouts) in 90 min, the 83rd finishing after the stop signal
+# (92.0 min); the machine's speed varied during the run (0.47-0.82 s per rollout), so the lr reached its
+# floor at iteration 76. Sampled success at T 0.4 0.27-0.35 per 10 iterations; KL to the start 0.016 at
+# the end. Test 47, 44, 34, 42, 40, 40, 46, 33/100 at iterations 10..80 and 43/100 at 83; validation 62,
+# 86, 59, 62, 64, 65, 80, 66, 94/200. Selected: iteration 83 (validation 94/200), test 43/100 (CI 34-53%),
+# +11. The front-loaded lr gained early (+15 at iteration 10) but did not climb further.
 name: grpo_dart_cup
 root: data/experiments/grpo_dart_cup
 stages:
