@@ -82,14 +82,15 @@
 # 20, 38, 43, 32, 18, 27, 26/200. Selected: iteration 30 (validation 43/200), test 29/100 (CI 21-39%), +7.
 # The lower start learned less, not more: at 22/100 too few rollouts succeed for the group advantages.
 # Run 7 (session 14), planned before it ran: back at run 5's start (step 8000 of tiny_tokens, 32/100 test,
-# 58/200 validation, both evals reused), with the learning rate front-loaded: lr 1e-4 decaying linearly to
-# 0.1x at the last iteration that fits in the 90 minutes (lr_decay_iterations=75 lr_min_ratio=0.1; the
-# mean lr over the run 5.5e-5, about run 5's constant 5e-5). First planned as lr_decay_iterations=120 for
-# run 5's 126 iterations; stopped after 9 iterations and no eval, because this machine ran 1.6x slower
-# than in session 12 (a greedy eval episode 1.70 s against 1.08 s, one worker or two; a rollout 0.74 s
-# against 0.50 s), so about 78 iterations fit, and restarted from scratch with 75. Why: at 1e-4 without an anchor (sessions 7-8) the gain came in
-# 40 min and then collapsed; kl_coef 0.1 held run 5's KL at 0.02-0.03; the decay held run 3's gains late,
-# where run 5's checkpoints swung by up to 26 points. Run 5's settings otherwise (T 0.4, kl_coef 0.1, 8x8,
+# 58/200 validation; both evals reused: eval_bc through --baseline-eval, val_bc copied into --out first),
+# with the learning rate front-loaded: lr 1e-4 decaying linearly to 0.1x at the last iteration that fits in
+# the 90 minutes (lr_decay_iterations=75 lr_min_ratio=0.1; mean 5.5e-5 over the decay, about run 5's
+# constant 5e-5). First planned as lr_decay_iterations=120 for run 5's 126 iterations; stopped after 9
+# iterations and no eval, because this machine ran 1.6x slower than in session 12 (a greedy eval episode
+# 1.70 s against 1.08 s, one worker or two; a rollout 0.74 s against 0.50 s), so about 78 iterations fit,
+# and restarted from scratch with 75. Why: at 1e-4 without an anchor (sessions 7-8) the gain came in 40 min
+# and then collapsed; kl_coef 0.1 held run 5's KL at 0.02-0.03; the decay held run 3's gains late, where
+# run 5's checkpoints swung by up to 26 points. Run 5's settings otherwise (T 0.4, kl_coef 0.1, 8x8,
 # loss_agg rollout, max_steps 330), seed 6, 90 minutes, evals every 10 iterations, selection on the same
 # 200 validation episodes among the plain checkpoints:
 #   scripts/bench_grpo.py --checkpoint data/experiments/grpo_dart_cup/tiny_tokens/checkpoints/008000
