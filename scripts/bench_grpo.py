@@ -18,8 +18,10 @@ Steps (each a real CLI run, so the numbers are what a user gets):
    validation seeds V.. (``--val-episodes`` of them, default ``--episodes``; ``<out>/val_*``; disjoint
    from the test seeds and GRPO's), and the checkpoint
    with the best validation success is selected (early stopping, ties to the earliest iteration): its
-   test success is the reported result (``summary.json: selected``). ``--eval-only`` runs steps 1, 3 and 4
-   over the finished run in ``--out`` without training.
+   test success is the reported result (``summary.json: selected``). With ``--test selected`` only the
+   selected checkpoint and the last one are evaluated on the test seeds (the selection reads validation
+   alone, so this changes no result, only the time the evals take). ``--eval-only`` runs steps 1, 3 and 4
+   over the finished run in ``--out`` without training (again with ``--test all``, it fills in the rest).
 5. With ``--average K``: for every checkpoint of step 3 (iteration i), the uniform average of the weights
    of iterations max(1, i - K + 1)..i (``vla.policies.average_checkpoints``, written to
    ``<out>/averaged<K>/<i>``) is a candidate too. With ``--val-seed`` it is evaluated on the validation
@@ -236,6 +238,13 @@ def main() -> None:
         help="validation episodes per checkpoint (default: --episodes); more make the selection less noisy",
     )
     ap.add_argument(
+        "--test",
+        choices=("all", "selected"),
+        default="all",
+        help="which evaluated checkpoints also get the test-seed eval: all, or (with --val-seed) only the "
+        "validation-selected one and the last",
+    )
+    ap.add_argument(
         "--eval-only",
         action="store_true",
         help="run no GRPO: evaluate the finished run in --out (its summary.json) again, e.g. with --val-seed",
@@ -267,6 +276,8 @@ def main() -> None:
     earlier_evals: dict[int, dict] = {}
     if args.average < 0:
         usage_error(f"--average must be >= 0 (0: no averaged checkpoints), got {args.average}")
+    if args.test == "selected" and args.val_seed is None:
+        usage_error("--test selected needs --val-seed: without validation seeds nothing is selected")
     if args.resume and args.eval_only:
         usage_error("--resume and --eval-only exclude each other: pick one")
     if args.val_seed is not None:
@@ -344,7 +355,8 @@ def main() -> None:
     for it in sorted(wanted):
         ck = run_dir / "checkpoints" / f"{it:06d}"
         if ck.exists():
-            evals[it] = eval_once(ck, out / f"eval_it{it:03d}", args)
+            if args.test == "all" or it == last_it:
+                evals[it] = eval_once(ck, out / f"eval_it{it:03d}", args)
             if args.val_seed is not None:
                 vals[it] = eval_once(ck, out / f"val_it{it:03d}", args, args.val_seed)
     for it, e in earlier_evals.items():  # an earlier eval whose checkpoint is gone
@@ -376,6 +388,9 @@ def main() -> None:
         _, _, plain, best = max(pool)
         n_val = _episodes(args, args.val_seed)
         if plain:
+            if best not in evals:  # --test selected: its test eval comes only now
+                ck = run_dir / "checkpoints" / f"{best:06d}"
+                evals[best] = eval_once(ck, out / f"eval_it{best:03d}", args)
             val_best, test_best, name = vals[best], evals[best], f"iteration {best}"
         else:
             val_best = avg_vals[best]
@@ -451,13 +466,13 @@ def main() -> None:
     avg_cols = [f"avg {K} validation"] if avg_vals else [f"avg {K} test"] if avg_evals else []
     for c in ("iteration", "success", "CI95", *(["validation"] if vals else []), *avg_cols):
         table.add_column(c, justify="right")
-    for it, e in sorted(evals.items()):
-        ci = e["ci95"] or [float("nan")] * 2
-        v = vals.get(it)
+    for it in sorted(set(evals) | set(vals)):
+        e, v = evals.get(it), vals.get(it)
+        ci = (e and e["ci95"]) or [float("nan")] * 2
         table.add_row(
             str(it),
-            f"{e['successes']}/{e['episodes']} = {e['success_rate']:.2f}",
-            f"[{ci[0]:.2f}, {ci[1]:.2f}]",
+            f"{e['successes']}/{e['episodes']} = {e['success_rate']:.2f}" if e else "-",
+            f"[{ci[0]:.2f}, {ci[1]:.2f}]" if e else "-",
             *([f"{v['successes']}/{v['episodes']}" if v else "-"] if vals else []),
             *(
                 [f"{a['successes']}/{a['episodes']}" if (a := (avg_vals or avg_evals).get(it)) else "-"]

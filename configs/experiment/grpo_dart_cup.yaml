@@ -106,6 +106,19 @@
 # the end. Test 47, 44, 34, 42, 40, 40, 46, 33/100 at iterations 10..80 and 43/100 at 83; validation 62,
 # 86, 59, 62, 64, 65, 80, 66, 94/200. Selected: iteration 83 (validation 94/200), test 43/100 (CI 34-53%),
 # +11. The front-loaded lr gained early (+15 at iteration 10) but did not climb further.
+# Run 8 (session 15), planned before it ran: run 5's recipe unchanged (its start, lr 5e-5 constant, T 0.4,
+# kl_coef 0.1, 8x8, loss_agg rollout, max_steps 330, 90 minutes, evals every 10 iterations, selection on
+# the same 200 validation episodes among the plain checkpoints) with a new seed, 7. Why: runs 4 and 5, the
+# two runs of this recipe, gave +19 each, and no change tried since (a lower start, a front-loaded lr) beat
+# it; a third seed measures the recipe's spread. The test seeds are evaluated for the selected and the last
+# checkpoint first (--test selected; the selection reads validation alone), then for the rest (--eval-only
+# --test all) for the plot. Both BC evals reused (eval_bc through --baseline-eval, val_bc copied first):
+#   scripts/bench_grpo.py --checkpoint data/experiments/grpo_dart_cup/tiny_tokens/checkpoints/008000
+#     --task pick_red_cup --out data/experiments/grpo_dart_cup/bench_recipe5_seed7 --minutes 90
+#     --iterations 200 --groups 8 --group-size 8 --temperature 0.4 --lr 5e-5 --seed 7 --workers 2
+#     --episodes 100 --eval-every 10 --val-seed 200000 --val-episodes 200 --set sim.image_size=64
+#     --grpo-set loss_agg=rollout --grpo-set kl_coef=0.1 --grpo-set max_steps=330 --test selected
+#     --baseline-eval data/experiments/grpo_dart_cup/bench_step8000_seed4/eval_bc
 name: grpo_dart_cup
 root: data/experiments/grpo_dart_cup
 stages:
