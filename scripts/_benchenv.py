@@ -10,6 +10,7 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -73,23 +74,39 @@ def machine() -> dict:
     }
 
 
-def run(cmd: list[str], limit_s: float | None = None) -> tuple[int, float]:
-    """Run ``cmd`` from the project root, its output streamed, after printing it; SIGINT it after
-    ``limit_s`` seconds (killed 120 s later if still running). Returns (exit code, wall seconds)."""
+def _default_sigint() -> None:
+    """In the child, before exec: SIGINT back to its default. A shell starts background jobs with SIGINT
+    ignored, the child inherits that, and Python then installs no KeyboardInterrupt handler, so the stop
+    signal of :func:`run` would go unheard (``setsid nohup bash run.sh &`` did this to two GRPO runs)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def run(
+    cmd: list[str],
+    limit_s: float | None = None,
+    on_limit: Callable[[], None] | None = None,
+    grace_s: float = 120.0,
+) -> tuple[int, float]:
+    """Run ``cmd`` from the project root, its output streamed, after printing it; after ``limit_s``
+    seconds call ``on_limit`` (to note what finished in time), then SIGINT it (killed ``grace_s`` seconds
+    later if still running). SIGINT reaches it even when this process was started with SIGINT ignored.
+    Returns (exit code, wall seconds)."""
     from rich.console import Console
     from rich.markup import escape
 
     console = Console()
     console.print(f"[bold]$ {escape(' '.join(cmd))}")
     t0 = time.perf_counter()
-    proc = subprocess.Popen(cmd, cwd=ROOT)
+    proc = subprocess.Popen(cmd, cwd=ROOT, preexec_fn=_default_sigint)
     try:
         proc.wait(timeout=limit_s)
     except subprocess.TimeoutExpired:
+        if on_limit is not None:
+            on_limit()
         console.print(f"[yellow]time limit {limit_s:.0f} s reached: stopping (SIGINT)")
         proc.send_signal(signal.SIGINT)
         try:
-            proc.wait(timeout=120)
+            proc.wait(timeout=grace_s)
         except subprocess.TimeoutExpired:
             proc.kill()
             proc.wait()

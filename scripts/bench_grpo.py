@@ -10,7 +10,9 @@ Steps (each a real CLI run, so the numbers are what a user gets):
    ``vla.train.grpo.group_seed``, so no evaluated scene is ever a training rollout). The experiment
    wants this baseline between 20% and 80% (a warning otherwise).
 2. ``vla grpo`` from it for at most ``--iterations`` iterations and at most ``--minutes`` of wall time (the
-   run is stopped with SIGINT at the limit; the last completed iteration's checkpoint stands).
+   run is stopped with SIGINT at the limit). The last iteration finished when the limit struck is the
+   run's last (``summary.json: iterations_done``): an iteration that completes during the stop is
+   outside the budget and is neither evaluated nor selected (``iterations_after_limit`` counts them).
 3. ``vla eval`` (same seeds, greedy) of every ``--eval-every``-th iteration's checkpoint and the last one
    (an eval already finished in ``<out>`` for the same checkpoint and seeds is reused, the baseline's
    and the validation evals' too).
@@ -84,6 +86,18 @@ def evaluate(ckpt: Path, out: Path, args: argparse.Namespace, seed: int | None =
     if rc != 0:
         raise SystemExit(f"eval of {ckpt} failed (exit {rc})")
     return _summary(ckpt, json.loads((out / "metrics.json").read_text()), args, " ".join(cmd))
+
+
+def _last_row(metrics: Path) -> int:
+    """The iteration of the last complete line of a GRPO ``metrics.jsonl`` (0 when it has none yet). The
+    run writes an iteration's line after its checkpoint, so that checkpoint is complete."""
+    lines = metrics.read_text().splitlines() if metrics.exists() else []
+    for line in reversed(lines):
+        try:
+            return int(json.loads(line)["iteration"])
+        except (ValueError, KeyError):  # a line being written
+            continue
+    return 0
 
 
 def averaged_checkpoint(run_dir: Path, it: int, window: int, out: Path) -> Path | None:
@@ -245,6 +259,13 @@ def main() -> None:
         "validation-selected one and the last",
     )
     ap.add_argument(
+        "--last-iteration",
+        type=int,
+        default=None,
+        help="the run's last iteration that counts (default: the last finished within --minutes, as "
+        "recorded in summary.json); later checkpoints are neither evaluated nor selected",
+    )
+    ap.add_argument(
         "--eval-only",
         action="store_true",
         help="run no GRPO: evaluate the finished run in --out (its summary.json) again, e.g. with --val-seed",
@@ -334,21 +355,40 @@ def main() -> None:
         *args.set,
         *args.grpo_set,
     ]
+    metrics = run_dir / "metrics.jsonl"
+    in_budget: list[int] = []  # the last iteration finished when the time limit struck
     if args.eval_only:
         rc = int(old.get("grpo_exit", 0))
+        if "iterations_done" in old and "iterations_after_limit" in old:
+            in_budget.append(int(old["iterations_done"]))
     else:
-        rc, seg_s = run(grpo_cmd, limit_s=limit_s)
+        rc, seg_s = run(grpo_cmd, limit_s=limit_s, on_limit=lambda: in_budget.append(_last_row(metrics)))
         segments.append(seg_s)
         commands.append(" ".join(grpo_cmd))
     grpo_s = sum(segments)
-    metrics = run_dir / "metrics.jsonl"
     rows = [json.loads(x) for x in metrics.read_text().splitlines()] if metrics.exists() else []
     if not rows:
         raise SystemExit(f"GRPO finished no iteration (exit {rc})")
     last_it = rows[-1]["iteration"]
+    if args.last_iteration is not None:
+        if not 1 <= args.last_iteration <= last_it:
+            usage_error(
+                f"--last-iteration {args.last_iteration} is not among the run's iterations 1..{last_it}"
+            )
+        last_it = args.last_iteration
+    elif in_budget:
+        last_it = in_budget[0]
+        if last_it < 1:
+            raise SystemExit(f"GRPO finished no iteration within {args.minutes} minutes (exit {rc})")
+    after_limit = sum(1 for r in rows if r["iteration"] > last_it)
+    if after_limit:
+        console.print(
+            f"[yellow]{after_limit} iteration(s) after iteration {last_it} finished past the limit: ignored"
+        )
+    rows = [r for r in rows if r["iteration"] <= last_it]
 
     console.rule("3. greedy eval of GRPO checkpoints (same seeds)")
-    wanted = {last_it} | {it for it in earlier_evals if it > 0}  # and earlier segments' last iterations
+    wanted = {last_it} | {it for it in earlier_evals if 0 < it <= last_it}  # and earlier segments' last
     if args.eval_every > 0:
         wanted |= {i for i in range(args.eval_every, last_it + 1, args.eval_every)}
     evals: dict[int, dict] = {0: base}
@@ -360,7 +400,8 @@ def main() -> None:
             if args.val_seed is not None:
                 vals[it] = eval_once(ck, out / f"val_it{it:03d}", args, args.val_seed)
     for it, e in earlier_evals.items():  # an earlier eval whose checkpoint is gone
-        evals.setdefault(it, e)
+        if it <= last_it:
+            evals.setdefault(it, e)
     final = evals[last_it]
     gain = 100.0 * (final["success_rate"] - base["success_rate"])
 
@@ -414,6 +455,7 @@ def main() -> None:
         "final": final,
         "gain_points": gain,
         "iterations_done": last_it,
+        "iterations_after_limit": after_limit,
         "grpo_seconds": grpo_s,
         "grpo_segments_seconds": segments,
         "grpo_exit": rc,
