@@ -483,6 +483,7 @@ def main() -> None:
         f"CI95 {base['ci95']}",
         f"- after {last_it} GRPO iterations ({grpo_s / 60:.1f} min"
         + (f" in {len(segments)} segments" if len(segments) > 1 else "")
+        + (f"; {after_limit} later iteration(s) finished past the limit, ignored" if after_limit else "")
         + "): "
         f"{final['successes']}/{final['episodes']} = "
         f"{final['success_rate']:.2f} CI95 {final['ci95']}",

@@ -119,6 +119,18 @@
 #     --episodes 100 --eval-every 10 --val-seed 200000 --val-episodes 200 --set sim.image_size=64
 #     --grpo-set loss_agg=rollout --grpo-set kl_coef=0.1 --grpo-set max_steps=330 --test selected
 #     --baseline-eval data/experiments/grpo_dart_cup/bench_step8000_seed4/eval_bc
+# Measured (run 8): this machine ran slower than in session 12 (0.68 s per rollout against 0.50), so 84
+# iterations (6,776 rollouts) finished within the 90 minutes, against run 5's 126. The stop signal at 90
+# minutes went unheard (a background job starts with SIGINT ignored; runs 6 and 7 had the same fault), and
+# the process was killed 120 s later, after iterations 85-87: they count for nothing, and the evals ran
+# again with --eval-only --last-iteration 84 (bench_grpo now counts only the iterations finished when the
+# limit strikes, and its SIGINT reaches the child). Sampled success at T 0.4 0.25-0.33 per 10 iterations;
+# KL to the start 0.024 at the end. Validation 46, 50, 53, 65, 65, 69, 74, 38/200 at iterations 10..80 and
+# 45/200 at 84; test 34, 33, 28, 26, 50, 45, 47, 38/100 and 26/100 at 84. Selected: iteration 70
+# (validation 74/200), test 47/100 (CI 38-57%), +15.
+# Run 7 within its budget: its iterations 82 and 83 finished after its 90 minutes (the same unheard stop),
+# so its last counted iteration is 81 (validation 76/200, test 51/100); the rule then selects iteration 20
+# (validation 86/200): 44/100, +12, where iteration 83 (+11) was reported before.
 name: grpo_dart_cup
 root: data/experiments/grpo_dart_cup
 stages:
