@@ -108,11 +108,12 @@
 # +11. The front-loaded lr gained early (+15 at iteration 10) but did not climb further.
 # Run 8 (session 15), planned before it ran: run 5's recipe unchanged (its start, lr 5e-5 constant, T 0.4,
 # kl_coef 0.1, 8x8, loss_agg rollout, max_steps 330, 90 minutes, evals every 10 iterations, selection on
-# the same 200 validation episodes among the plain checkpoints) with a new seed, 7. Why: runs 4 and 5, the
-# two runs of this recipe, gave +19 each, and no change tried since (a lower start, a front-loaded lr) beat
-# it; a third seed measures the recipe's spread. The test seeds are evaluated for the selected and the last
-# checkpoint first (--test selected; the selection reads validation alone), then for the rest (--eval-only
-# --test all) for the plot. Both BC evals reused (eval_bc through --baseline-eval, val_bc copied first):
+# the same 200 validation episodes among the plain checkpoints) with a new seed, 7. Why: run 5 and run 4
+# (the same recipe without the 330-step cut; after it was extended to 90 minutes) gave +19 each, and no
+# change tried since (a lower start, a front-loaded lr) beat them; another seed measures the recipe's
+# spread. The test seeds are evaluated for the selected and the last checkpoint first (--test selected; the
+# selection reads validation alone), then for the rest (--eval-only --test all) for the plot. Both BC evals
+# reused (eval_bc through --baseline-eval, val_bc copied first):
 #   scripts/bench_grpo.py --checkpoint data/experiments/grpo_dart_cup/tiny_tokens/checkpoints/008000
 #     --task pick_red_cup --out data/experiments/grpo_dart_cup/bench_recipe5_seed7 --minutes 90
 #     --iterations 200 --groups 8 --group-size 8 --temperature 0.4 --lr 5e-5 --seed 7 --workers 2
