@@ -26,6 +26,8 @@
 # 40/100 validation): 91 iterations in 90 min (the 91st finished after the stop signal); test 48, 50, 51,
 # 50, 48, 59, 52, 61, 57/100 at iterations 10..90 and 55/100 at 91; validation 48, 45, 55, 48, 47, 42, 53,
 # 50, 51, 61. Selected: iteration 91, test 55/100 (+8). Without the 91st: iteration 30, 51/100 (+4).
+# Iterations 90 and 91 finished after the 90 minutes (an unheard stop, see run 8): without them the last is
+# 89 (validation 47/100, test 56/100), and the rule selects iteration 30: 51/100, +4 (session 15).
 # Session 10, planned and committed before the run: the three GRPO runs all ended near 50-60/100 whatever
 # their start (36, 36, 47), so this run starts from the same BC run's step-4000 checkpoint
 # (tiny_tokens/checkpoints/004000; step 8000 if its greedy test success lies outside 20-80/100). Run 1/2's
