@@ -77,7 +77,7 @@ def machine() -> dict:
 def _default_sigint() -> None:
     """In the child, before exec: SIGINT back to its default. A shell starts background jobs with SIGINT
     ignored, the child inherits that, and Python then installs no KeyboardInterrupt handler, so the stop
-    signal of :func:`run` would go unheard (``setsid nohup bash run.sh &`` did this to two GRPO runs)."""
+    signal of :func:`run` would go unheard (``setsid nohup bash run.sh &`` did this to four GRPO runs)."""
     signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 

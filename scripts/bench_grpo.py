@@ -88,16 +88,18 @@ def evaluate(ckpt: Path, out: Path, args: argparse.Namespace, seed: int | None =
     return _summary(ckpt, json.loads((out / "metrics.json").read_text()), args, " ".join(cmd))
 
 
+def _rows(metrics: Path) -> list[dict]:
+    """The complete lines of a GRPO ``metrics.jsonl``: each ends in a newline, so a line still being
+    written (or cut by a kill) is left out."""
+    text = metrics.read_text() if metrics.exists() else ""
+    return [json.loads(line) for line in text.split("\n")[:-1] if line]
+
+
 def _last_row(metrics: Path) -> int:
     """The iteration of the last complete line of a GRPO ``metrics.jsonl`` (0 when it has none yet). The
     run writes an iteration's line after its checkpoint, so that checkpoint is complete."""
-    lines = metrics.read_text().splitlines() if metrics.exists() else []
-    for line in reversed(lines):
-        try:
-            return int(json.loads(line)["iteration"])
-        except (ValueError, KeyError):  # a line being written
-            continue
-    return 0
+    rows = _rows(metrics)
+    return int(rows[-1]["iteration"]) if rows else 0
 
 
 def averaged_checkpoint(run_dir: Path, it: int, window: int, out: Path) -> Path | None:
@@ -366,7 +368,7 @@ def main() -> None:
         segments.append(seg_s)
         commands.append(" ".join(grpo_cmd))
     grpo_s = sum(segments)
-    rows = [json.loads(x) for x in metrics.read_text().splitlines()] if metrics.exists() else []
+    rows = _rows(metrics)
     if not rows:
         raise SystemExit(f"GRPO finished no iteration (exit {rc})")
     last_it = rows[-1]["iteration"]
