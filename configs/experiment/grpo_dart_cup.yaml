@@ -141,11 +141,14 @@
 # start was rebuilt from these configs first: `vla pipeline experiment=tiny_dart_cup300
 # only=[collect,convert]`, then this config's train stage, stopped once its step-8000 checkpoint was
 # written; both BC evals run again (no --baseline-eval). If the rebuilt start's test success lies outside
-# 20-80/100 the run does not count for issue 6.
+# 20-80/100 the run does not count for issue 6. Amended before the run started (while the start
+# trained): the rebuild took 45 of the session's 180 minutes, and 200 validation episodes per checkpoint
+# (about 2.7 min each, up to 13 checkpoints) would not fit after the 90 minutes of GRPO, so the selection
+# uses 100 validation episodes (seeds 200000..200099, as runs 1-3); the rule is otherwise unchanged.
 #   scripts/bench_grpo.py --checkpoint data/experiments/grpo_dart_cup/tiny_tokens/checkpoints/008000
 #     --task pick_red_cup --out data/experiments/grpo_dart_cup/bench_recipe5_seed8 --minutes 90
 #     --iterations 200 --groups 8 --group-size 8 --temperature 0.4 --lr 5e-5 --seed 8 --workers 2
-#     --episodes 100 --eval-every 10 --val-seed 200000 --val-episodes 200 --set sim.image_size=64
+#     --episodes 100 --eval-every 10 --val-seed 200000 --val-episodes 100 --set sim.image_size=64
 #     --grpo-set loss_agg=rollout --grpo-set kl_coef=0.1 --grpo-set max_steps=330 --test selected
 name: grpo_dart_cup
 root: data/experiments/grpo_dart_cup
