@@ -150,6 +150,12 @@
 #     --iterations 200 --groups 8 --group-size 8 --temperature 0.4 --lr 5e-5 --seed 8 --workers 2
 #     --episodes 100 --eval-every 10 --val-seed 200000 --val-episodes 100 --set sim.image_size=64
 #     --grpo-set loss_agg=rollout --grpo-set kl_coef=0.1 --grpo-set max_steps=330 --test selected
+# Measured (run 9): the rebuilt start scored 32/100 on the test seeds (as before the rebuild) and 32/100 on
+# validation. 79 iterations (6,232 rollouts) in 90 min, the stop heard at the limit (exit 130, none after
+# it); sampled success at T 0.4 0.26, 0.31, 0.36, 0.33, 0.34 per 10 iterations; KL to the start 0.024 at
+# the end. Validation 29, 34, 40, 34, 47, 28, 44/100 at iterations 10..70 and 42/100 at 79. Selected:
+# iteration 50 (validation 47/100), test 41/100 (CI 32-51%), +9. The last checkpoint (79) scored 49/100
+# on the test seeds (+17), but the rule does not select it.
 name: grpo_dart_cup
 root: data/experiments/grpo_dart_cup
 stages:
