@@ -134,17 +134,17 @@
 # Run 7 within its budget: its iterations 82 and 83 finished after its 90 minutes (the same unheard stop),
 # so its last counted iteration is 81 (validation 76/200, test 51/100); the rule then selects iteration 20
 # (validation 86/200): 44/100, +12, where iteration 83 (+11) was reported before.
-# Run 9 (session 16), planned before it ran: run 5's recipe unchanged (lr 5e-5 constant, T 0.4,
-# kl_coef 0.1, 8x8, loss_agg rollout, max_steps 330, 90 minutes, evals every 10 iterations, selection on
-# the same 200 validation episodes among the plain checkpoints) with a new seed, 8: the recipe's third
-# seed, to measure its spread (runs 5 and 8: +19, +15). This session's checkout holds no data, so the
+# Run 9 (session 16), planned before it ran: run 5's recipe unchanged (lr 5e-5 constant, T 0.4, kl_coef 0.1,
+# 8x8, loss_agg rollout, max_steps 330, 90 minutes, evals every 10 iterations, selection on the same 200
+# validation episodes among the plain checkpoints, amended to 100 below) with a new seed, 8: the recipe's
+# third seed, to measure its spread (runs 5 and 8: +19, +15). This session's checkout holds no data, so the
 # start was rebuilt from these configs first: `vla pipeline experiment=tiny_dart_cup300
 # only=[collect,convert]`, then this config's train stage, stopped once its step-8000 checkpoint was
 # written; both BC evals run again (no --baseline-eval). If the rebuilt start's test success lies outside
-# 20-80/100 the run does not count for issue 6. Amended before the run started (while the start
-# trained): the rebuild took 45 of the session's 180 minutes, and 200 validation episodes per checkpoint
-# (about 2.7 min each, up to 13 checkpoints) would not fit after the 90 minutes of GRPO, so the selection
-# uses 100 validation episodes (seeds 200000..200099, as runs 1-3); the rule is otherwise unchanged.
+# 20-80/100 the run does not count for issue 6. Amended before the run started (while the start trained):
+# the rebuild took about 45 of the session's 180 minutes, and 200 validation episodes per checkpoint (about
+# 2.7 min each, up to 13 checkpoints) would not fit after the 90 minutes of GRPO, so the selection uses 100
+# validation episodes (seeds 200000..200099, as runs 1-3); the rule is otherwise unchanged.
 #   scripts/bench_grpo.py --checkpoint data/experiments/grpo_dart_cup/tiny_tokens/checkpoints/008000
 #     --task pick_red_cup --out data/experiments/grpo_dart_cup/bench_recipe5_seed8 --minutes 90
 #     --iterations 200 --groups 8 --group-size 8 --temperature 0.4 --lr 5e-5 --seed 8 --workers 2
