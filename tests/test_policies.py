@@ -32,7 +32,7 @@ from vla.policies import (
     state_dict_from_safetensors,
     state_dict_to_safetensors,
 )
-from vla.policies.tokens import discretize, undiscretize
+from vla.policies.tokens import discretize, sample_tokens, undiscretize
 
 # flush-denormal mode (set in the fixture, as the trainer does) makes numpy warn once about subnormals
 pytestmark = pytest.mark.filterwarnings("ignore:The value of the smallest subnormal:UserWarning")
@@ -391,6 +391,21 @@ def test_discretization_round_trip_within_half_a_bin():
         t = discretize(x, n_bins)
         assert t.min().item() == 0 and t.max().item() == n_bins - 1
     assert discretize(torch.tensor([-5.0, 5.0]), 256).tolist() == [0, 255]
+
+
+def test_sampled_tokens_follow_the_tempered_softmax_and_never_draw_an_impossible_bin():
+    logits = torch.tensor([0.0, 1.0, 2.0, -1.0, -1e9])  # the last bin has probability 0
+    n = 200_000
+    for temp in (0.4, 1.0):
+        tokens, logp = sample_tokens(logits.expand(n, 5), temp, torch.Generator().manual_seed(1))
+        p = torch.softmax(logits / temp, dim=-1)
+        freq = torch.bincount(tokens, minlength=5).double() / n
+        # 5 binomial standard errors per bin
+        assert torch.all((freq - p).abs() <= 5 * torch.sqrt(p * (1 - p) / n) + 1e-12), (freq, p)
+        assert int((tokens == 4).sum()) == 0
+        torch.testing.assert_close(logp, torch.log(p)[tokens].float())
+    again = sample_tokens(logits.expand(100, 5), 1.0, torch.Generator().manual_seed(1))[0]
+    assert torch.equal(again, sample_tokens(logits.expand(100, 5), 1.0, torch.Generator().manual_seed(1))[0])
 
 
 @pytest.mark.parametrize("name", ["token", "tiny_tokens"])
