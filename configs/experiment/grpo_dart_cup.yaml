@@ -156,6 +156,19 @@
 # the end. Validation 29, 34, 40, 34, 47, 28, 44/100 at iterations 10..70 and 42/100 at 79. Selected:
 # iteration 50 (validation 47/100), test 41/100 (CI 32-51%), +9. The last checkpoint (79) scored 49/100
 # on the test seeds (+17), but the rule does not select it.
+# Run 10 (session 17), planned before it ran: run 5's recipe unchanged (lr 5e-5 constant, T 0.4, kl_coef 0.1,
+# 8x8, loss_agg rollout, max_steps 330, 90 minutes) with seed 9, on the start rebuilt in session 16 (kept on
+# this session's machine), with token sampling 4x faster (f04cbb1). What changes is the selection: greedy
+# evals every 5 iterations and at the last one on 100 validation episodes (seeds 200000..200099), the
+# checkpoint with the best validation success selected (ties: the earliest), its test success reported.
+# Why: in runs 5-9 greedy success differs by up to 26 points between checkpoints 10 iterations apart and
+# barely follows its neighbours, so twice the candidates at 100 episodes each cost what 200 episodes every
+# 10 iterations cost and give the selection more of the run's good checkpoints to find.
+#   scripts/bench_grpo.py --checkpoint data/experiments/grpo_dart_cup/tiny_tokens/checkpoints/008000
+#     --task pick_red_cup --out data/experiments/grpo_dart_cup/bench_recipe5_seed9 --minutes 90
+#     --iterations 200 --groups 8 --group-size 8 --temperature 0.4 --lr 5e-5 --seed 9 --workers 2
+#     --episodes 100 --eval-every 5 --val-seed 200000 --val-episodes 100 --set sim.image_size=64
+#     --grpo-set loss_agg=rollout --grpo-set kl_coef=0.1 --grpo-set max_steps=330 --test selected
 name: grpo_dart_cup
 root: data/experiments/grpo_dart_cup
 stages:
