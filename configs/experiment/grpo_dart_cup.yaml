@@ -169,6 +169,13 @@
 #     --iterations 200 --groups 8 --group-size 8 --temperature 0.4 --lr 5e-5 --seed 9 --workers 2
 #     --episodes 100 --eval-every 5 --val-seed 200000 --val-episodes 100 --set sim.image_size=64
 #     --grpo-set loss_agg=rollout --grpo-set kl_coef=0.1 --grpo-set max_steps=330 --test selected
+# Measured (run 10): the start 32/100 on the test seeds, 32/100 on validation (as in session 16). 80
+# iterations (6,192 rollouts) in 90.1 min, the stop heard at the limit; 1.42 rollouts/s against run 9's 1.39
+# (the faster sampling is within the machine's day-to-day spread); sampled success at T 0.4 0.26, 0.32, 0.32,
+# 0.35, 0.30, 0.33, 0.35, 0.33 per 10 iterations; KL to the start 0.023 at the end. Validation 31, 33, 26,
+# 36, 47, 33, 26, 34, 39, 33, 38, 37, 33, 37, 36/100 at iterations 5..75 and 28/100 at 80. Selected:
+# iteration 25 (validation 47/100), test 49/100 (CI 39-59%), +17. The last checkpoint (80) scored 29/100
+# on the test seeds (-3).
 name: grpo_dart_cup
 root: data/experiments/grpo_dart_cup
 stages:
