@@ -14,6 +14,11 @@ ACTION = "action"
 """The 31 upper-body joint position targets, float32, radians (same order as the state)."""
 TASK = "task"
 """The typed instruction, a str."""
+TARGET_XY = "aux.target_xy"
+"""The task's target object's start position on the table, float32 (2,): world-frame x, y in metres, from
+the episode's ``randomization`` (the same in every frame of an episode). A training label (the auxiliary
+localization loss, ``policy.aux_target_weight``), never a policy input: not an ``observation.*`` key, so
+LeRobot's policies skip it too."""
 TASK_FEATURES = "task.features"
 """Internal batch key, never stored: the language encoder's output for the batch's instructions, float32
 (B, encoder out_dim). A policy given it skips encoding ``task`` (the traced inference graph of

@@ -39,7 +39,7 @@ import torch
 
 from vla.data.atomic import atomic_file, atomic_write_json
 from vla.errors import ConfigError, DataError
-from vla.keys import ACTION, OBS_STATE, TASK
+from vla.keys import ACTION, OBS_STATE, TARGET_XY, TASK
 
 CACHE_FORMAT = 1
 """Bump when the cache layout changes: old caches are then ignored (they live under another key)."""
@@ -111,6 +111,7 @@ class ChunkDataset:
     Attributes (N = frames, E = episodes): ``states``/``actions`` float32 (N, 31) radians,
     ``episode_index``/``frame_index``/``task_index`` int64 (N,), ``episode_from``/``episode_to`` int64 (E,)
     (row range of each episode), ``episode_end`` int64 (N,) (exclusive end row of the frame's episode),
+    ``target_xy`` float32 (N, 2) metres (the ``aux.target_xy`` label; None when the dataset has none),
     ``tasks`` list[str], ``frames`` {camera: uint8 (N, 3, H, W) memmap}, ``fps``, ``info``, ``stats``.
     """
 
@@ -177,7 +178,12 @@ class ChunkDataset:
         self.frame_index = _column(table, "frame_index").astype(np.int64)
         self.timestamps = _column(table, "timestamp").astype(np.float64)
         self.task_index = _column(table, "task_index").astype(np.int64)
-        for name, arr in (("observation.state", self.states), ("action", self.actions)):
+        self.target_xy: np.ndarray | None = None
+        checked = [("observation.state", self.states), ("action", self.actions)]
+        if TARGET_XY in self.info["features"]:
+            self.target_xy = _column(table, TARGET_XY).astype(np.float32).reshape(n, 2)
+            checked.append((TARGET_XY, self.target_xy))
+        for name, arr in checked:
             if not np.isfinite(arr).all():
                 bad = int(np.argwhere(~np.isfinite(arr))[0, 0])
                 raise DataError(
@@ -252,6 +258,8 @@ class ChunkDataset:
         batch[ACTION] = torch.from_numpy(self.actions[action_rows])
         batch["action_is_pad"] = torch.from_numpy(is_pad)
         batch[TASK] = [self.tasks[t] for t in self.task_index[rows]]
+        if self.target_xy is not None:
+            batch[TARGET_XY] = torch.from_numpy(self.target_xy[rows])
         return batch
 
     def __len__(self) -> int:

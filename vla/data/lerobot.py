@@ -27,7 +27,7 @@ import numpy as np
 from vla.data.atomic import atomic_dir
 from vla.data.episodes import Episode, list_episodes, read_episode
 from vla.errors import DataError
-from vla.keys import ACTION, ACTION_DIM, CAMERAS, OBS_STATE, STATE_DIM, TASK
+from vla.keys import ACTION, ACTION_DIM, CAMERAS, OBS_STATE, STATE_DIM, TARGET_XY, TASK
 
 ImageMode = Literal["video", "png"]
 
@@ -94,9 +94,13 @@ def load_dataset(root: Path | str, repo_id: str | None = None, **kwargs: Any) ->
 
 
 def features_for(
-    image_shapes: dict[str, tuple[int, int, int]], joint_names: Sequence[str], images: ImageMode
+    image_shapes: dict[str, tuple[int, int, int]],
+    joint_names: Sequence[str],
+    images: ImageMode,
+    target_xy: bool = False,
 ) -> dict[str, dict]:
-    """The LeRobot feature spec: two cameras (video or image), state and action (float32, 31 named joints)."""
+    """The LeRobot feature spec: two cameras (video or image), state and action (float32, 31 named joints),
+    and with ``target_xy`` the training label ``aux.target_xy`` (float32 (2,), world x, y in metres)."""
     dtype = "video" if images == "video" else "image"
     feats: dict[str, dict] = {}
     for cam in CAMERAS:
@@ -108,7 +112,26 @@ def features_for(
     names = list(joint_names)
     feats[OBS_STATE] = {"dtype": "float32", "shape": (STATE_DIM,), "names": names}
     feats[ACTION] = {"dtype": "float32", "shape": (ACTION_DIM,), "names": names}
+    if target_xy:
+        feats[TARGET_XY] = {"dtype": "float32", "shape": (2,), "names": ["x", "y"]}
     return feats
+
+
+def target_start_xy(episode: Episode) -> np.ndarray | None:
+    """The episode's target object's start position (world frame x, y, metres) from its ``randomization``,
+    or None when the episode did not record one (or its task is not a known config)."""
+    from vla.errors import ConfigError
+    from vla.sim.tasks import load_task
+
+    try:
+        target = load_task(episode.task).object
+    except ConfigError:
+        return None
+    xy = episode.randomization.get("objects", {}).get(target, {}).get("xy")
+    if xy is None:
+        return None
+    arr = np.asarray(xy, dtype=np.float32).reshape(-1)
+    return arr if arr.shape == (2,) and np.isfinite(arr).all() else None
 
 
 @dataclass
@@ -262,6 +285,9 @@ def verify(
     state_col = np.stack(hf[OBS_STATE]).astype(np.float32, copy=False)
     action_col = np.stack(hf[ACTION]).astype(np.float32, copy=False)
     index_col = np.asarray(hf["index"])
+    target_col = (
+        np.stack(hf[TARGET_XY]).astype(np.float32, copy=False) if TARGET_XY in ds.features else None
+    )
     for k, e in enumerate(expected):
         rows = np.flatnonzero(ep_col == k)
         src = e["source"]
@@ -275,6 +301,10 @@ def verify(
             raise DataError(f"{root}: episode {k} observation.state differs from {src}")
         if not np.array_equal(action_col[rows], e["action"]):
             raise DataError(f"{root}: episode {k} action differs from {src}")
+        if target_col is not None and not np.array_equal(
+            target_col[rows], np.broadcast_to(e["target_xy"], (len(rows), 2))
+        ):
+            raise DataError(f"{root}: episode {k} {TARGET_XY} differs from the randomization of {src}")
         tasks = ds.meta.episodes[k]["tasks"]
         if list(tasks) != [e["instruction"]]:
             raise DataError(
@@ -353,7 +383,9 @@ def convert(
     plans, skipped = _gather(raw_list, include_failed)
     timings = {"scan": time.perf_counter() - t_start, "read": 0.0, "write": 0.0}
     fps, joint_names, shapes, robot = _common(plans)
-    features = features_for(shapes, joint_names, images)
+    # the auxiliary localization label, when every kept episode records its target's start position
+    with_target = all(target_start_xy(p.meta) is not None for p in plans)
+    features = features_for(shapes, joint_names, images, target_xy=with_target)
     rgb_encoder = _rgb_encoder(vcodec, crf) if images == "video" else None
     max_len = max(p.meta.num_frames for p in plans)
 
@@ -448,6 +480,7 @@ def _write_episodes(
                 "source": plan.path,
                 "state": ep.state,
                 "action": ep.action,
+                "target_xy": target_start_xy(ep),
                 "instruction": ep.instruction,
                 "probe": probe,
                 "seed": ep.seed,
@@ -462,11 +495,14 @@ def _write_episodes(
 
 
 def _add_episode(ds: Any, ep: Episode) -> None:
+    target = target_start_xy(ep) if TARGET_XY in ds.features else None
     for t in range(ep.num_frames):
         frame: dict[str, Any] = {image_key(c): ep.images[c][t] for c in CAMERAS}
         frame[OBS_STATE] = ep.state[t]
         frame[ACTION] = ep.action[t]
         frame[TASK] = ep.instruction
+        if target is not None:
+            frame[TARGET_XY] = target
         ds.add_frame(frame)
 
 
