@@ -40,8 +40,12 @@ def converted_dataset(
     size: int = 24,
     seed: int = 0,
     images: str = "video",
+    target_xy: bool = False,
 ) -> Path:
-    """``<root>/raw`` HDF5 episodes -> ``<root>/dataset`` (``vla.data.lerobot.convert``); returns it."""
+    """``<root>/raw`` HDF5 episodes -> ``<root>/dataset`` (``vla.data.lerobot.convert``); returns it.
+
+    ``target_xy``: the episodes are ``pick_red_cup`` ones whose randomization places the cup at
+    ``target_of(i)``, so the dataset carries the ``aux.target_xy`` label."""
     from vla.data.episodes import Episode, episode_path, write_episode
     from vla.data.lerobot import convert
 
@@ -51,8 +55,9 @@ def converted_dataset(
     for i, t in enumerate(lengths):
         arr = episode_arrays(i, t, size, seed)
         ep = Episode(
-            task=f"task_{i % len(INSTRUCTIONS)}",
-            instruction=INSTRUCTIONS[i % len(INSTRUCTIONS)],
+            task="pick_red_cup" if target_xy else f"task_{i % len(INSTRUCTIONS)}",
+            instruction=INSTRUCTIONS[0 if target_xy else i % len(INSTRUCTIONS)],
+            randomization={"objects": {"cup": {"xy": list(target_of(i))}}} if target_xy else {},
             success=True,
             seed=seed + i,
             fps=30.0,
@@ -66,6 +71,11 @@ def converted_dataset(
     out = root / "dataset"
     convert(raw, out, repo_id="local/test", images=images, progress=False, crf=10)
     return out
+
+
+def target_of(index: int) -> tuple[float, float]:
+    """The cup's start position (world x, y, metres) in synthetic episode ``index`` (``target_xy=True``)."""
+    return 0.40 + 0.03 * (index % 3), -0.10 + 0.05 * index
 
 
 _CACHE: dict[tuple, Path] = {}

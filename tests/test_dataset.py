@@ -8,7 +8,7 @@ import json
 import numpy as np
 import pytest
 import torch
-from bc_data import converted_dataset, lerobot_dataset, shared_dataset
+from bc_data import converted_dataset, lerobot_dataset, shared_dataset, target_of
 
 from vla.data.dataset import (
     AugmentConfig,
@@ -131,6 +131,32 @@ def test_normalization_from_dataset_statistics(ds, dataset_dir):
     np.testing.assert_allclose(q.action_low, stats["action"]["q01"], atol=1e-6)
     np.testing.assert_allclose(q.action_high, stats["action"]["q99"], atol=1e-6)
     assert np.all(q.action_low >= norm.action_low - 1e-6) and np.all(q.action_high <= norm.action_high + 1e-6)
+
+
+def test_target_label_comes_from_each_episodes_randomization(tmp_path, ds):
+    """Episodes that record their target's start position get the ``aux.target_xy`` label, in every frame,
+    with lerobot's statistics; a dataset of episodes without it has no label and no such batch key."""
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    from vla.keys import TARGET_XY
+    from vla.policies.normalize import Normalization
+
+    root = converted_dataset(tmp_path, episodes=3, frames=[9, 7, 8], size=24, target_xy=True)
+    info = json.loads((root / "meta" / "info.json").read_text())
+    assert info["features"][TARGET_XY] == {"dtype": "float32", "shape": [2], "names": ["x", "y"]}
+    with_label = ChunkDataset(root, chunk_size=3, cache_dir=tmp_path / "cache", progress=False)
+    want = np.array([target_of(int(e)) for e in with_label.episode_index], np.float32)
+    np.testing.assert_array_equal(with_label.target_xy, want)
+    batch = with_label.get_batch([0, 10, 20])
+    np.testing.assert_array_equal(batch[TARGET_XY].numpy(), want[[0, 10, 20]])
+    norm = Normalization.from_stats(with_label.stats)
+    np.testing.assert_allclose(norm.target_mean, want.mean(0), atol=1e-6)
+    np.testing.assert_allclose(norm.target_std, want.std(0), rtol=1e-4)
+    assert Normalization.from_json(norm.to_json()).target_std.tolist() == norm.target_std.tolist()
+    plain = LeRobotDataset("local/test", root=root)  # a plain lerobot load keeps it as a float feature
+    assert plain.features[TARGET_XY]["shape"] == (2,) or list(plain.features[TARGET_XY]["shape"]) == [2]
+    assert ds.target_xy is None and TARGET_XY not in ds.get_batch([0])
+    assert Normalization.from_stats(ds.stats).target_mean is None
 
 
 def test_step_sampler_is_a_pure_function_of_seed_and_step():

@@ -14,7 +14,7 @@ import pytest
 import torch
 
 from vla.errors import ConfigError, DataError
-from vla.keys import ACTION, OBS_HEAD, OBS_STATE, OBS_WRIST, TASK
+from vla.keys import ACTION, OBS_HEAD, OBS_STATE, OBS_WRIST, TARGET_XY, TASK
 from vla.policies import (
     LearnedPolicy,
     Normalization,
@@ -227,6 +227,58 @@ def test_overfits_two_episodes(name, steps, max_loss, max_err, data):
     valid = ~batch["action_is_pad"]
     err = (pred - batch[ACTION]).abs()[valid].mean().item()
     assert err < max_err, f"{name}: mean |error| {err:.4f} rad"
+
+
+def test_aux_target_loss_teaches_the_keypoints_where_the_target_is(data, tmp_path: Path):
+    """With ``aux_target_weight`` the tiny policy's keypoints learn to locate the target: each episode's
+    square sits at its own image row, its label is that row's (x, y) in metres, and the keypoint MLP's
+    error falls well below the labels' spread. Every other weight starts as without the loss, the loss is
+    CE + weight * MSE, inference is unchanged, and the statistics travel in the checkpoint."""
+    batch, norm = data
+    batch = dict(batch)
+    b = batch[OBS_STATE].shape[0]
+    rows = torch.arange(b) % 4  # four target positions, each drawn at its own image row
+    head = torch.zeros(b, 3, H, H, dtype=torch.uint8)
+    for i, r in enumerate(rows.tolist()):
+        head[i, :, 4 + 6 * r : 8 + 6 * r, 12:16] = 255
+    batch[OBS_HEAD] = head
+    xy = torch.stack([0.40 + 0.02 * rows, -0.10 + 0.05 * rows], dim=1).float()
+    batch[TARGET_XY] = xy
+    with_target = Normalization(
+        norm.state_mean, norm.state_std, norm.action_low, norm.action_high,
+        target_mean=xy.mean(0).numpy(), target_std=xy.std(0).numpy(),
+    )  # fmt: skip
+    plain = build("tiny_tokens", norm)
+    torch.manual_seed(0)
+    m = make_policy(dict(CONFIGS["tiny_tokens"], aux_target_weight=0.5), with_target, FEATURES)
+    shared = plain.state_dict()
+    assert all(torch.equal(v, shared[k]) for k, v in m.state_dict().items() if k in shared)
+    assert {k for k in m.state_dict() if k not in shared} >= {"target_mean", "target_std"}
+    out = m(batch)
+    torch.testing.assert_close(out["loss"], out["ce"] + 0.5 * out["aux_target"])
+    spread_cm = 100 * (xy - xy.mean(0)).norm(dim=1).mean().item()
+    opt = torch.optim.AdamW(m.parameters(), lr=3e-3)
+    for _ in range(150):
+        loss = m(batch)["loss"]
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+    with torch.no_grad():
+        err_cm = m(batch)["target_err_cm"].item()
+    assert err_cm < 0.25 * spread_cm, f"target error {err_cm:.2f} cm vs a spread of {spread_cm:.2f} cm"
+    without_label = {k: v for k, v in batch.items() if k != TARGET_XY}
+    m.predict_chunk(without_label)  # inference never needs the label
+    with pytest.raises(DataError, match=TARGET_XY):
+        m(without_label)
+    with pytest.raises(DataError, match="re-convert") as e:
+        make_policy(dict(CONFIGS["tiny_tokens"], aux_target_weight=0.5), norm, FEATURES)
+    assert "\n" not in str(e.value)
+    m.eval()
+    save_checkpoint(tmp_path, m, step=150)
+    loaded = load_policy(tmp_path)
+    torch.testing.assert_close(loaded.predict_chunk(batch), m.predict_chunk(batch), rtol=0, atol=0)
+    torch.testing.assert_close(loaded.target_mean, m.target_mean, rtol=0, atol=0)
+    np.testing.assert_array_equal(loaded.normalization.target_std, with_target.target_std)
 
 
 # --------------------------------------------------------------------------- checkpoints
@@ -650,6 +702,8 @@ def test_resnet18_backbone_builds_and_pretrained_offline_fails_cleanly(data, mon
         ({"name": "tiny", "cameras": []}, "cameras"),
         ({"name": "tiny", "dim_model": 64}, "no field"),
         ({"name": "act", "dropout": 1.5}, "dropout"),
+        ({"name": "tiny", "aux_target_weight": -0.5}, "aux_target_weight"),
+        ({"name": "tiny", "aux_target_weight": float("nan")}, "aux_target_weight"),
     ],
 )
 def test_bad_config_values_raise_config_error(cfg, match):

@@ -17,3 +17,4 @@ token_dim: 16
 n_bins: 256
 label_smoothing: 0.0
 dropout: 0.0
+aux_target_weight: 0.0

@@ -285,9 +285,7 @@ def verify(
     state_col = np.stack(hf[OBS_STATE]).astype(np.float32, copy=False)
     action_col = np.stack(hf[ACTION]).astype(np.float32, copy=False)
     index_col = np.asarray(hf["index"])
-    target_col = (
-        np.stack(hf[TARGET_XY]).astype(np.float32, copy=False) if TARGET_XY in ds.features else None
-    )
+    target_col = np.stack(hf[TARGET_XY]).astype(np.float32, copy=False) if TARGET_XY in ds.features else None
     for k, e in enumerate(expected):
         rows = np.flatnonzero(ep_col == k)
         src = e["source"]
@@ -301,8 +299,9 @@ def verify(
             raise DataError(f"{root}: episode {k} observation.state differs from {src}")
         if not np.array_equal(action_col[rows], e["action"]):
             raise DataError(f"{root}: episode {k} action differs from {src}")
-        if target_col is not None and not np.array_equal(
-            target_col[rows], np.broadcast_to(e["target_xy"], (len(rows), 2))
+        if target_col is not None and (
+            e.get("target_xy") is None
+            or not np.array_equal(target_col[rows], np.broadcast_to(e["target_xy"], (len(rows), 2)))
         ):
             raise DataError(f"{root}: episode {k} {TARGET_XY} differs from the randomization of {src}")
         tasks = ds.meta.episodes[k]["tasks"]

@@ -23,9 +23,11 @@ from typing import Any
 import numpy as np
 
 from vla.errors import DataError
-from vla.keys import ACTION, OBS_STATE
+from vla.keys import ACTION, OBS_STATE, TARGET_XY
 
 FORMAT = "vla.normalization/1"
+TARGET_STD_FLOOR = 1e-3
+"""Metres: a target that never moves in the data would otherwise make its standardized label blow up."""
 
 
 def _vector(stats: dict, feature: str, key: str, source: str) -> np.ndarray:
@@ -50,13 +52,25 @@ class Normalization:
     action_low: np.ndarray
     action_high: np.ndarray
     action_norm: str = "minmax"
+    target_mean: np.ndarray | None = None
+    """Mean and std (metres, world frame x, y) of the dataset's ``aux.target_xy`` label; None without one."""
+    target_std: np.ndarray | None = None
 
     def __post_init__(self) -> None:
-        for name in ("state_mean", "state_std", "action_low", "action_high"):
+        names = ["state_mean", "state_std", "action_low", "action_high"]
+        if (self.target_mean is None) != (self.target_std is None):
+            raise DataError("normalization: target_mean and target_std come together (or neither)")
+        if self.target_mean is not None:
+            names += ["target_mean", "target_std"]
+        for name in names:
             arr = np.asarray(getattr(self, name), dtype=np.float32).reshape(-1)
             if arr.size == 0 or not np.all(np.isfinite(arr)):
                 raise DataError(f"normalization.{name} is empty or not finite")
             setattr(self, name, arr)
+        if self.target_mean is not None and (
+            self.target_mean.shape != (2,) or self.target_std.shape != (2,) or np.any(self.target_std <= 0)
+        ):
+            raise DataError("normalization: target_mean/target_std must be 2 values each, std > 0")
         if self.state_mean.shape != self.state_std.shape:
             raise DataError(
                 f"normalization: state_mean has {self.state_mean.size} vs state_std {self.state_std.size}"
@@ -99,7 +113,11 @@ class Normalization:
             raise DataError(f"{source}: action {lo_key} and {hi_key} have different sizes")
         centre = 0.5 * (low + high)
         half = 0.5 * np.maximum(high - low, range_floor)
-        return cls(mean, std, centre - half, centre + half, action_norm)
+        target_mean = target_std = None
+        if TARGET_XY in stats:
+            target_mean = _vector(stats, TARGET_XY, "mean", source)
+            target_std = np.maximum(_vector(stats, TARGET_XY, "std", source), TARGET_STD_FLOOR)
+        return cls(mean, std, centre - half, centre + half, action_norm, target_mean, target_std)
 
     @classmethod
     def from_stats_file(cls, path: str | Path, **kwargs: Any) -> Normalization:
@@ -128,6 +146,11 @@ class Normalization:
             "state_std": self.state_std.tolist(),
             "action_low": self.action_low.tolist(),
             "action_high": self.action_high.tolist(),
+            **(
+                {}
+                if self.target_mean is None
+                else {"target_mean": self.target_mean.tolist(), "target_std": self.target_std.tolist()}
+            ),
         }
 
     def to_json(self) -> str:
@@ -138,6 +161,7 @@ class Normalization:
     def from_dict(cls, d: dict[str, Any], source: str = "normalization") -> Normalization:
         try:
             vals = {k: d[k] for k in ("state_mean", "state_std", "action_low", "action_high")}
+            vals.update({k: d[k] for k in ("target_mean", "target_std") if k in d})
             action_norm = str(d.get("action_norm", "minmax"))
         except (KeyError, TypeError) as e:
             raise DataError(f"{source} lacks {e}: the checkpoint is incomplete, re-save it") from None

@@ -22,6 +22,10 @@ class TinyConfig(PolicyConfig):
     token_dim: per-(step, DOF) code size of the factorized token head (``head=tokens``).
     n_bins, label_smoothing: as in the token policy.
     dropout: dropout in the trunk.
+    aux_target_weight: weight of an auxiliary loss (0 = off) that predicts the task's target object's start
+      position (``aux.target_xy``, world x, y, standardized by the dataset statistics) from the camera
+      keypoints alone, through a small MLP used in training only, so that the keypoints localize the target.
+      Needs a dataset with that label (``vla convert`` writes it).
     """
 
     name: ClassVar[str] = "tiny"
@@ -37,6 +41,7 @@ class TinyConfig(PolicyConfig):
     n_bins: int = 256
     label_smoothing: float = 0.0
     dropout: float = 0.0
+    aux_target_weight: float = 0.0
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -55,4 +60,12 @@ class TinyConfig(PolicyConfig):
             "dropout",
             self.dropout,
             "0 <= x < 1",
+        )
+        _check(
+            isinstance(self.aux_target_weight, (int, float))
+            and not isinstance(self.aux_target_weight, bool)
+            and 0 <= self.aux_target_weight < float("inf"),
+            "aux_target_weight",
+            self.aux_target_weight,
+            "a finite number >= 0",
         )

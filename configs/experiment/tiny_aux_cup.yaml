@@ -1,0 +1,35 @@
+# @package _global_
+# Issue 5 on CPU: does an auxiliary localization loss make the behavior-cloned token policy pick up the red
+# cup more often? The same 300 DART cup demos, policy and schedule as grpo_dart_cup's train stage
+# (tiny, head=tokens, 16,000 updates at batch 64, seed 0), plus policy.aux_target_weight=1.0: an MLP on the
+# camera keypoints alone predicts the cup's start position (aux.target_xy, which vla convert now writes
+# from each episode's randomization), so the keypoints must find the cup. Every other weight starts as in
+# grpo_dart_cup's tiny_tokens run, which is the side-by-side baseline (no auxiliary loss).
+#   vla pipeline experiment=tiny_dart_cup300 only=[collect,convert]   (the shared dataset, if not there yet)
+#   vla pipeline experiment=tiny_aux_cup
+# Failures of the baseline's step-8000 checkpoint on the test seeds 100000..100099: no_grasp 45,
+# knocked_over 23 (32/100 success).
+name: tiny_aux_cup
+root: data/experiments/tiny_aux_cup
+stages:
+  - train:
+      policy: tiny
+      policy.head: tokens
+      policy.aux_target_weight: 1.0
+      dataset: data/experiments/tiny_dart_cup300/lerobot
+      out: ${root}/tiny_tokens_aux
+      steps: 16000
+      batch_size: 64
+      val_episodes: 20
+      val_every: 4000
+      save_every: 4000
+      threads: 2
+      seed: 0
+  - eval:
+      checkpoint: ${root}/tiny_tokens_aux
+      task: pick_red_cup
+      episodes: 100
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      out: ${root}/eval/aux
