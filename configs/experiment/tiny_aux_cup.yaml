@@ -9,6 +9,14 @@
 #   vla pipeline experiment=tiny_aux_cup
 # Failures of the baseline's step-8000 checkpoint on the test seeds 100000..100099: no_grasp 45,
 # knocked_over 23 (32/100 success).
+# Planned before it ran (session 18): the 300 demos re-converted with the label (the first conversion had
+# none), then this train stage, then greedy evals of its steps 8000 and 16000 on the test seeds (100
+# episodes, 64 px), and, side by side on the same machine, the baseline (grpo_dart_cup's tiny_tokens,
+# whose session-16 rebuild stopped at step 8000) resumed to step 16000 and evaluated the same way:
+#   vla eval checkpoint=<run>/checkpoints/<step> task=pick_red_cup episodes=100 seed=100000 workers=2
+#     sim.image_size=64 out=<run>/eval_<step>
+# The comparison is at matched steps (8000 and 16000); one seed each, so a difference under about 14
+# points (the two 95% intervals overlapping) is not read as an effect.
 name: tiny_aux_cup
 root: data/experiments/tiny_aux_cup
 stages:
