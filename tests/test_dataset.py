@@ -155,6 +155,20 @@ def test_target_label_comes_from_each_episodes_randomization(tmp_path, ds):
     assert Normalization.from_json(norm.to_json()).target_std.tolist() == norm.target_std.tolist()
     plain = LeRobotDataset("local/test", root=root)  # a plain lerobot load keeps it as a float feature
     assert plain.features[TARGET_XY]["shape"] == (2,) or list(plain.features[TARGET_XY]["shape"]) == [2]
+    from vla.data.episodes import list_episodes, read_episode
+    from vla.data.lerobot import verify
+
+    expected = []
+    for src in list_episodes(tmp_path / "raw"):
+        ep = read_episode(src)
+        expected.append(
+            {"source": src, "state": ep.state, "action": ep.action, "instruction": ep.instruction,
+             "probe": {}, "target_xy": np.asarray(target_of(ep.episode_index), np.float32)}
+        )  # fmt: skip
+    verify(root, "local/test", expected, "video")
+    expected[2]["target_xy"] = expected[2]["target_xy"] + np.float32(0.01)
+    with pytest.raises(DataError, match="episode 2 aux.target_xy differs"):
+        verify(root, "local/test", expected, "video")
     assert ds.target_xy is None and TARGET_XY not in ds.get_batch([0])
     assert Normalization.from_stats(ds.stats).target_mean is None
 
