@@ -176,6 +176,9 @@
 # 36, 47, 33, 26, 34, 39, 33, 38, 37, 33, 37, 36/100 at iterations 5..75 and 28/100 at 80. Selected:
 # iteration 25 (validation 47/100), test 49/100 (CI 39-59%), +17. The last checkpoint (80) scored 29/100
 # on the test seeds (-3).
+# Session 18 resumed the rebuilt tiny_tokens run from step 8000 to its end (16,000; 35 min, the first 10 of
+# them beside another job) as tiny_aux_cup's baseline: greedy test success 47/100 at steps 12000 and 16000,
+# validation 40/100 at 16000. No GRPO run this session.
 name: grpo_dart_cup
 root: data/experiments/grpo_dart_cup
 stages:

@@ -17,6 +17,20 @@
 #     sim.image_size=64 out=<run>/eval_<step>
 # The comparison is at matched steps (8000 and 16000); one seed each, so a difference under about 14
 # points (the two 95% intervals overlapping) is not read as an effect.
+# Measured (session 18, 2-core AMD EPYC): the re-conversion took 16.4 min (the videos came out byte for byte
+# the same); the training 55.3 min (3,320 s, 16,000 updates; validation CE 0.984 against the baseline's
+# 0.991 at step 8000, 0.945 against 0.956 at 12000; the keypoint MLP's validation error 1.12 cm at step
+# 8000, 1.11 at 12000). Greedy success on the test seeds 100000..100099 (failures in brackets):
+#   step  8000: aux 17/100 (no_grasp 76, knocked_over 7)   baseline 32/100 (no_grasp 45, knocked_over 23)
+#   step 12000: aux 67/100 (no_grasp 15, knocked_over 18)  baseline 47/100 (no_grasp 33, knocked_over 19)
+#   step 16000: aux 75/100 (CI 66-82%; no_grasp 16, knocked_over 8, dropped 1)
+#                                                          baseline 47/100 (CI 38-57%; no_grasp 35, knocked_over 18)
+# and, added after the plan, on the validation seeds 200000..200099 at step 16000: aux 61/100, baseline
+# 40/100. The trained policy (step 16000) gains +28 on the test seeds and +21 on validation; mid-training
+# (step 8000, lr still high) it was 15 below. Frozen-keypoint probe (scripts/probe_target.py, an MLP of
+# the auxiliary head's shape fitted on 8,000 training frames, scored on 939 validation frames): the cup's
+# start position to 1.07 cm (step 8000) and 1.03 cm (16000) with the loss, 2.61 and 2.52 cm without it;
+# guessing the mean position, 7.53 cm.
 name: tiny_aux_cup
 root: data/experiments/tiny_aux_cup
 stages:
