@@ -117,6 +117,17 @@ def build(name: str, norm: Normalization, seed: int = 0):
     return make_policy(CONFIGS[name], norm, FEATURES)
 
 
+def train_steps(m, batch, steps: int, lr: float) -> torch.optim.Optimizer:
+    """``steps`` full-batch AdamW updates of ``m`` on its own loss; returns the optimizer."""
+    opt = torch.optim.AdamW(m.parameters(), lr=lr)
+    for _ in range(steps):
+        loss = m(batch)["loss"]
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+    return opt
+
+
 def observation(batch, i: int) -> dict:
     return {
         OBS_HEAD: batch[OBS_HEAD][i].permute(1, 2, 0).numpy(),
@@ -257,12 +268,7 @@ def test_aux_target_loss_teaches_the_keypoints_where_the_target_is(data, tmp_pat
     out = m(batch)
     torch.testing.assert_close(out["loss"], out["ce"] + 0.5 * out["aux_target"])
     spread_cm = 100 * (xy - xy.mean(0)).norm(dim=1).mean().item()
-    opt = torch.optim.AdamW(m.parameters(), lr=3e-3)
-    for _ in range(150):
-        loss = m(batch)["loss"]
-        opt.zero_grad()
-        loss.backward()
-        opt.step()
+    train_steps(m, batch, steps=150, lr=3e-3)
     with torch.no_grad():
         err_cm = m(batch)["target_err_cm"].item()
     assert err_cm < 0.25 * spread_cm, f"target error {err_cm:.2f} cm vs a spread of {spread_cm:.2f} cm"
@@ -286,12 +292,7 @@ def test_aux_target_loss_teaches_the_keypoints_where_the_target_is(data, tmp_pat
 def test_checkpoint_round_trip_identical_predictions(tmp_path: Path, name, data, monkeypatch):
     batch, norm = data
     m = build(name, norm)
-    opt = torch.optim.AdamW(m.parameters(), lr=1e-3)
-    for _ in range(3):
-        loss = m(batch)["loss"]
-        opt.zero_grad()
-        loss.backward()
-        opt.step()
+    opt = train_steps(m, batch, steps=3, lr=1e-3)
     m.eval()
     gen_state = torch.Generator().manual_seed(5).get_state()
     train_state = {
