@@ -31,7 +31,8 @@
 # the auxiliary head's shape fitted on 8,000 training frames, scored on 939 validation frames): the cup's
 # start position to 1.07 cm (step 8000) and 1.03 cm (16000) with the loss, 2.61 and 2.52 cm without it;
 # guessing the mean position, 7.53 cm.
-# Under condition=randomized (lighting, hues and cameras beyond the nominal demos'; test seeds, step 16000):
+# Under condition=randomized (hues, light and camera offsets nominal never samples, positions +-15 cm;
+# test seeds, step 16000):
 # aux 27/100 (CI 19-36%; no_grasp 47, knocked_over 26), baseline 7/100 (CI 3-14%; no_grasp 71).
 name: tiny_aux_cup
 root: data/experiments/tiny_aux_cup
