@@ -34,6 +34,10 @@
 # Under condition=randomized (hues, light and camera offsets nominal never samples, positions +-15 cm;
 # test seeds, step 16000):
 # aux 27/100 (CI 19-36%; no_grasp 47, knocked_over 26), baseline 7/100 (CI 3-14%; no_grasp 71).
+# Between steps 8000 and 12000: the run resumed from its step-8000 state into tiny_tokens_aux_from8000
+# with save_every=1000 (its step 12000 has the same 36 tensors, bit for bit), stopped after 12000. Test
+# seeds: 50/100 at step 9000 (no_grasp 38, knocked_over 10), 51 at 10000, 56 at 11000 (no_grasp 38,
+# knocked_over 6). So step 8000's 17 is a dip, and success then climbs 50, 51, 56, 67 to 75 at 16000.
 name: tiny_aux_cup
 root: data/experiments/tiny_aux_cup
 stages:
