@@ -26,7 +26,7 @@ import numpy as np
 
 from vla.data.atomic import atomic_dir
 from vla.data.episodes import Episode, list_episodes, read_episode
-from vla.errors import DataError
+from vla.errors import ConfigError, DataError
 from vla.keys import ACTION, ACTION_DIM, CAMERAS, OBS_STATE, STATE_DIM, TARGET_XY, TASK
 
 ImageMode = Literal["video", "png"]
@@ -117,15 +117,11 @@ def features_for(
     return feats
 
 
-def target_start_xy(episode: Episode) -> np.ndarray | None:
-    """The episode's target object's start position (world frame x, y, metres) from its ``randomization``,
-    or None when the episode did not record one (or its task is not a known config)."""
-    from vla.errors import ConfigError
-    from vla.sim.tasks import load_task
-
-    try:
-        target = load_task(episode.task).object
-    except ConfigError:
+def target_start_xy(episode: Episode, target: str | None) -> np.ndarray | None:
+    """The start position (world frame x, y, metres) of object ``target`` (the episode's task's target,
+    see ``_task_targets``) from the episode's ``randomization``; None when it records none or ``target`` is
+    None."""
+    if target is None:
         return None
     xy = episode.randomization.get("objects", {}).get(target, {}).get("xy")
     if xy is None:
@@ -188,10 +184,24 @@ class ConvertReport:
         return t
 
 
+def _task_targets(tasks: set[str]) -> dict[str, str | None]:
+    """Each task's target object (``configs/task/<task>.yaml``), None for a task that is not a config."""
+    from vla.sim.tasks import load_task
+
+    targets: dict[str, str | None] = {}
+    for task in tasks:
+        try:
+            targets[task] = load_task(task).object
+        except ConfigError:
+            targets[task] = None
+    return targets
+
+
 @dataclass
 class _Plan:
     path: Path
     meta: Episode  # read with images=False
+    target_xy: np.ndarray | None = None  # the aux.target_xy label (target_start_xy), when recorded
 
 
 def _gather(raw: Sequence[Path | str], include_failed: bool) -> tuple[list[_Plan], list[tuple[Path, str]]]:
@@ -383,7 +393,10 @@ def convert(
     timings = {"scan": time.perf_counter() - t_start, "read": 0.0, "write": 0.0}
     fps, joint_names, shapes, robot = _common(plans)
     # the auxiliary localization label, when every kept episode records its target's start position
-    with_target = all(target_start_xy(p.meta) is not None for p in plans)
+    targets = _task_targets({p.meta.task for p in plans})
+    for p in plans:
+        p.target_xy = target_start_xy(p.meta, targets[p.meta.task])
+    with_target = all(p.target_xy is not None for p in plans)
     features = features_for(shapes, joint_names, images, target_xy=with_target)
     rgb_encoder = _rgb_encoder(vcodec, crf) if images == "video" else None
     max_len = max(p.meta.num_frames for p in plans)
@@ -467,7 +480,7 @@ def _write_episodes(
         t1 = time.perf_counter()
         timings["read"] += t1 - t0
         try:
-            _add_episode(ds, ep)
+            _add_episode(ds, ep, plan.target_xy if TARGET_XY in ds.features else None)
             ds.save_episode()
             timings["write"] += time.perf_counter() - t1
         except (ValueError, RuntimeError, OSError) as e:
@@ -479,7 +492,7 @@ def _write_episodes(
                 "source": plan.path,
                 "state": ep.state,
                 "action": ep.action,
-                "target_xy": target_start_xy(ep),
+                "target_xy": plan.target_xy,
                 "instruction": ep.instruction,
                 "probe": probe,
                 "seed": ep.seed,
@@ -493,8 +506,8 @@ def _write_episodes(
     return expected
 
 
-def _add_episode(ds: Any, ep: Episode) -> None:
-    target = target_start_xy(ep) if TARGET_XY in ds.features else None
+def _add_episode(ds: Any, ep: Episode, target: np.ndarray | None) -> None:
+    """Add ``ep``'s frames; ``target``: its ``aux.target_xy`` label (None when the dataset has none)."""
     for t in range(ep.num_frames):
         frame: dict[str, Any] = {image_key(c): ep.images[c][t] for c in CAMERAS}
         frame[OBS_STATE] = ep.state[t]

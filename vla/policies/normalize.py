@@ -139,19 +139,17 @@ class Normalization:
         return cls.from_stats_file(Path(root) / "meta" / "stats.json", **kwargs)
 
     def to_dict(self) -> dict[str, Any]:
-        return {
+        d = {
             "format": FORMAT,
             "action_norm": self.action_norm,
             "state_mean": self.state_mean.tolist(),
             "state_std": self.state_std.tolist(),
             "action_low": self.action_low.tolist(),
             "action_high": self.action_high.tolist(),
-            **(
-                {}
-                if self.target_mean is None
-                else {"target_mean": self.target_mean.tolist(), "target_std": self.target_std.tolist()}
-            ),
         }
+        if self.target_mean is not None:
+            d["target_mean"], d["target_std"] = self.target_mean.tolist(), self.target_std.tolist()
+        return d
 
     def to_json(self) -> str:
         """JSON text (float32 values round-trip exactly through Python floats)."""
