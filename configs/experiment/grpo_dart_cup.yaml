@@ -179,6 +179,21 @@
 # Session 18 resumed the rebuilt tiny_tokens run from step 8000 to its end (16,000; 35 min, the first 10 of
 # them beside another job) as tiny_aux_cup's baseline: greedy test success 47/100 at steps 12000 and 16000,
 # validation 40/100 at 16000. No GRPO run this session.
+# Run 11 (session 19), planned before it ran: run 10's recipe and selection unchanged (lr 5e-5 constant,
+# T 0.4, kl_coef 0.1, 8x8, loss_agg rollout, max_steps 330, 90 minutes; greedy evals every 5 iterations and
+# at the last counted one on validation seeds 200000..200099, the best validation success selected, ties to
+# the earliest, the start itself a candidate; its test success reported) with a new seed, 10, from a new
+# start: tiny_aux_cup's run with the auxiliary target loss at step 9000 (tiny_tokens_aux_from8000; test
+# 50/100, CI 40-60%, no_grasp 38, knocked_over 10; its test eval reused as the baseline). Why: in runs 1-10
+# GRPO lowered no_grasp and never knocked_over; the auxiliary loss lowers both, and a start near 50% gives
+# the most groups with mixed rewards. The target is +20 (70/100) on the test seeds; anything less is
+# reported as measured.
+#   scripts/bench_grpo.py --checkpoint data/experiments/tiny_aux_cup/tiny_tokens_aux_from8000/checkpoints/009000
+#     --task pick_red_cup --out data/experiments/grpo_dart_cup/bench_aux9000_seed10 --minutes 90
+#     --iterations 200 --groups 8 --group-size 8 --temperature 0.4 --lr 5e-5 --seed 10 --workers 2
+#     --episodes 100 --eval-every 5 --val-seed 200000 --val-episodes 100 --set sim.image_size=64
+#     --grpo-set loss_agg=rollout --grpo-set kl_coef=0.1 --grpo-set max_steps=330 --test selected
+#     --baseline-eval data/experiments/tiny_aux_cup/tiny_tokens_aux_from8000/eval_009000
 name: grpo_dart_cup
 root: data/experiments/grpo_dart_cup
 stages:
