@@ -8,7 +8,7 @@ For each checkpoint (a ``policy=tiny`` one), the spatial-softmax keypoints of bo
 frozen, on ``--frames`` frames drawn from the training episodes and on every ``--stride``-th frame of the
 validation episodes (the trainer's split: ``--val-episodes`` as the run's ``val_episodes``, and the run's
 ``seed`` from the checkpoint). A
-fresh MLP of the auxiliary loss's shape (``vla.policies.tiny.model.AUX_HIDDEN``) is fitted on the training
+fresh MLP of the auxiliary loss's shape (``vla.policies.target_aux.target_mlp``) is fitted on the training
 frames to the dataset's ``aux.target_xy`` label (the target object's start position, world x, y, metres),
 and its mean error on the validation frames is reported in cm, beside the error of always guessing the
 mean position. The same probe, seed and frames serve every checkpoint, so the numbers compare side by
@@ -33,7 +33,7 @@ from vla.data.dataset import ChunkDataset, split_episodes
 from vla.errors import VLAError
 from vla.keys import TARGET_XY
 from vla.policies.checkpoint import load_policy, read_meta
-from vla.policies.tiny.model import AUX_HIDDEN
+from vla.policies.target_aux import target_mlp
 
 
 @torch.no_grad()
@@ -47,9 +47,9 @@ def keypoints(policy, ds: ChunkDataset, rows: np.ndarray, batch: int = 256) -> t
 
 
 def fit_probe(x: torch.Tensor, y: torch.Tensor, steps: int, seed: int) -> nn.Module:
-    """An MLP (AUX_HIDDEN, ReLU) fitted by Adam to the standardized label, full batch."""
+    """An MLP of the auxiliary head's shape fitted by Adam to the standardized label, full batch."""
     torch.manual_seed(seed)
-    probe = nn.Sequential(nn.Linear(x.shape[1], AUX_HIDDEN), nn.ReLU(), nn.Linear(AUX_HIDDEN, 2))
+    probe = target_mlp(x.shape[1])
     opt = torch.optim.Adam(probe.parameters(), lr=3e-3)
     for _ in range(steps):
         loss = nn.functional.mse_loss(probe(x), y)

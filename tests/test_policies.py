@@ -240,11 +240,19 @@ def test_overfits_two_episodes(name, steps, max_loss, max_err, data):
     assert err < max_err, f"{name}: mean |error| {err:.4f} rad"
 
 
-def test_aux_target_loss_teaches_the_keypoints_where_the_target_is(data, tmp_path: Path):
-    """With ``aux_target_weight`` the tiny policy's keypoints learn to locate the target: each episode's
-    square sits at its own image row, its label is that row's (x, y) in metres, and the keypoint MLP's
-    error falls well below the labels' spread. Every other weight starts as without the loss, the loss is
-    CE + weight * MSE, inference is unchanged, and the statistics travel in the checkpoint."""
+PRIMARY_LOSS = {
+    "tiny_tokens": lambda out: out["ce"],
+    "token": lambda out: out["ce"],
+    "act": lambda out: out["l1"] + 10.0 * out["kld"],  # kl_weight's default
+}
+
+
+@pytest.mark.parametrize("name", sorted(PRIMARY_LOSS))
+def test_aux_target_loss_teaches_the_keypoints_where_the_target_is(data, tmp_path: Path, name: str):
+    """With ``aux_target_weight`` a policy's image keypoints learn to locate the target: each episode's
+    square sits at its own image row, its label is that row's (x, y) in metres, and the head's error falls
+    well below the labels' spread. Every other weight starts as without the loss, the loss is the policy's
+    own + weight * MSE, inference is unchanged, and the statistics travel in the checkpoint."""
     batch, norm = data
     batch = dict(batch)
     b = batch[OBS_STATE].shape[0]
@@ -259,14 +267,16 @@ def test_aux_target_loss_teaches_the_keypoints_where_the_target_is(data, tmp_pat
         norm.state_mean, norm.state_std, norm.action_low, norm.action_high,
         target_mean=xy.mean(0).numpy(), target_std=xy.std(0).numpy(),
     )  # fmt: skip
-    plain = build("tiny_tokens", norm)
+    plain = build(name, norm)
+    assert not any(k.startswith("target") for k in plain.state_dict())
     torch.manual_seed(0)
-    m = make_policy(dict(CONFIGS["tiny_tokens"], aux_target_weight=0.5), with_target, FEATURES)
+    m = make_policy(dict(CONFIGS[name], aux_target_weight=0.5), with_target, FEATURES)
     shared = plain.state_dict()
     assert all(torch.equal(v, shared[k]) for k, v in m.state_dict().items() if k in shared)
     assert {k for k in m.state_dict() if k not in shared} >= {"target_mean", "target_std"}
+    torch.manual_seed(1)
     out = m(batch)
-    torch.testing.assert_close(out["loss"], out["ce"] + 0.5 * out["aux_target"])
+    torch.testing.assert_close(out["loss"], PRIMARY_LOSS[name](out) + 0.5 * out["aux_target"])
     spread_cm = 100 * (xy - xy.mean(0)).norm(dim=1).mean().item()
     train_steps(m, batch, steps=150, lr=3e-3)
     with torch.no_grad():
@@ -277,7 +287,7 @@ def test_aux_target_loss_teaches_the_keypoints_where_the_target_is(data, tmp_pat
     with pytest.raises(DataError, match=TARGET_XY):
         m(without_label)
     with pytest.raises(DataError, match="re-convert") as e:
-        make_policy(dict(CONFIGS["tiny_tokens"], aux_target_weight=0.5), norm, FEATURES)
+        make_policy(dict(CONFIGS[name], aux_target_weight=0.5), norm, FEATURES)
     assert "\n" not in str(e.value)
     m.eval()
     save_checkpoint(tmp_path, m, step=150)
@@ -705,6 +715,7 @@ def test_resnet18_backbone_builds_and_pretrained_offline_fails_cleanly(data, mon
         ({"name": "act", "dropout": 1.5}, "dropout"),
         ({"name": "tiny", "aux_target_weight": -0.5}, "aux_target_weight"),
         ({"name": "tiny", "aux_target_weight": float("nan")}, "aux_target_weight"),
+        ({"name": "act", "aux_target_weight": True}, "aux_target_weight"),
     ],
 )
 def test_bad_config_values_raise_config_error(cfg, match):

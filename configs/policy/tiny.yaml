@@ -7,6 +7,7 @@ action_norm: minmax
 language: hash
 language_model: openai/clip-vit-base-patch32
 hash_buckets: 4096
+aux_target_weight: 0.0     # > 0: auxiliary target-localization loss (vla/policies/target_aux.py; needs aux.target_xy)
 channels: [16, 32, 64, 64]
 keypoints: 32
 state_hidden: 64
@@ -17,4 +18,3 @@ token_dim: 16
 n_bins: 256
 label_smoothing: 0.0
 dropout: 0.0
-aux_target_weight: 0.0

@@ -7,6 +7,7 @@ action_norm: minmax
 language: hash
 language_model: openai/clip-vit-base-patch32
 hash_buckets: 4096
+aux_target_weight: 0.0     # > 0: auxiliary target-localization loss (vla/policies/target_aux.py; needs aux.target_xy)
 backbone: small_cnn
 pretrained_backbone: false
 share_backbone: true

@@ -66,6 +66,10 @@ class PolicyConfig:
         all-MiniLM-L6-v2, 384-d) or ``clip`` (frozen CLIP text tower, weights must be present locally).
     language_model: the CLIP model name/path for ``language=clip`` (ignored otherwise).
     hash_buckets: number of hash buckets of the ``hash`` encoder.
+    aux_target_weight: weight of the auxiliary loss (0 = off) that predicts the task's target object's start
+        position (``aux.target_xy``, world x, y, standardized by the dataset statistics) from image
+        keypoints through a small MLP used in training only, so that the vision encoder localizes the
+        target (:mod:`vla.policies.target_aux`). Needs a dataset with that label (``vla convert`` writes it).
     """
 
     name: ClassVar[str] = ""
@@ -76,6 +80,7 @@ class PolicyConfig:
     language: str = "hash"
     language_model: str = "openai/clip-vit-base-patch32"
     hash_buckets: int = 4096
+    aux_target_weight: float = 0.0
 
     def __post_init__(self) -> None:
         self.cameras = _as_tuple(self.cameras, "cameras", str)
@@ -85,6 +90,14 @@ class PolicyConfig:
         _check(self.action_norm in ACTION_NORMS, "action_norm", self.action_norm, " | ".join(ACTION_NORMS))
         _check(self.language in LANGUAGE_ENCODERS, "language", self.language, " | ".join(LANGUAGE_ENCODERS))
         _check(isinstance(self.language_model, str), "language_model", self.language_model, "a string")
+        _check(
+            isinstance(self.aux_target_weight, (int, float))
+            and not isinstance(self.aux_target_weight, bool)
+            and 0 <= self.aux_target_weight < float("inf"),
+            "aux_target_weight",
+            self.aux_target_weight,
+            "a finite number >= 0",
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """Plain-Python dict (``name`` first, tuples as lists): what ``config.yaml`` stores."""

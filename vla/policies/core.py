@@ -4,6 +4,10 @@ Encoder tokens, in order: [extra tokens (ACT's latent z), state, instruction, im
 every camera]; the prefix tokens get learned 1D positions, image tokens 2D sinusoidal ones (+ a learned
 camera embedding). The decoder runs ``chunk_size`` learned queries (DETR-style: zero inputs, learned
 query positions) against the encoder output and returns one feature vector per chunk step.
+
+With ``policy.aux_target_weight > 0`` (:mod:`vla.policies.target_aux`) a keypoint layer over every
+camera's projected feature map, with the instruction embedding, feeds the auxiliary target-position head
+(:func:`build_target_aux`, :func:`target_features`).
 """
 
 from __future__ import annotations
@@ -17,7 +21,9 @@ from torch import Tensor, nn
 from vla.policies.base import PolicyFeatures, VLAPolicy
 from vla.policies.config import TransformerPolicyConfig
 from vla.policies.encoders.language import build_language_encoder
-from vla.policies.encoders.vision import VisionTokenizer
+from vla.policies.encoders.vision import SpatialSoftmax, VisionTokenizer
+from vla.policies.normalize import Normalization
+from vla.policies.target_aux import AUX_KEYPOINTS
 from vla.policies.transformer import TransformerDecoder, TransformerEncoder
 
 
@@ -57,15 +63,46 @@ class ObservationTransformer(nn.Module):
         """(n_tokens, D) positions of the encoder tokens."""
         return torch.cat([self.prefix_pos.weight, self.vision.positions()], dim=0)
 
-    def forward(self, policy: VLAPolicy, batch: Mapping[str, Any], extra_tokens: list[Tensor] = ()) -> Tensor:
-        """extra_tokens: (B, D) each (ACT's projected latent). Returns (B, k, D)."""
+    def forward(
+        self,
+        policy: VLAPolicy,
+        batch: Mapping[str, Any],
+        extra_tokens: list[Tensor] = (),
+        with_inputs: bool = False,
+    ) -> Tensor | tuple[Tensor, Tensor, Tensor]:
+        """extra_tokens: (B, D) each (ACT's projected latent). Returns (B, k, D); with ``with_inputs`` also
+        the image feature tokens (B, n_cams * h * w, D) and the projected instruction embedding (B, D)."""
         images = policy.batch_images(batch)
         b = images[0].shape[0]
         state = self.state_proj(policy.batch_state(batch))
         lang = self.lang_proj(policy.batch_language(batch, b, state.device))
         prefix = torch.stack([*extra_tokens, state, lang.to(state.dtype)], dim=1)  # (B, n_prefix, D)
-        tokens = torch.cat([prefix, self.vision(images).to(prefix.dtype)], dim=1)
+        vision = self.vision(images).to(prefix.dtype)
+        tokens = torch.cat([prefix, vision], dim=1)
         pos = self.encoder_positions().unsqueeze(0)
         memory = self.encoder(tokens, pos)
         queries = torch.zeros((b, self.chunk_size, self.dim), dtype=memory.dtype, device=memory.device)
-        return self.decoder(queries, memory, self.query_pos.weight.unsqueeze(0), pos)
+        out = self.decoder(queries, memory, self.query_pos.weight.unsqueeze(0), pos)
+        return (out, vision, lang) if with_inputs else out
+
+
+def build_target_aux(policy: VLAPolicy, weight: float, normalization: Normalization) -> bool:
+    """The auxiliary target head of a policy with a ``core`` (call it last in ``__init__``): a keypoint
+    layer (``target_keypoints``, AUX_KEYPOINTS per camera) over the projected feature maps, and the MLP on
+    those keypoints plus the instruction embedding. Returns whether the loss is on."""
+    core: ObservationTransformer = policy.core
+    width = core.vision.n_cams * 2 * AUX_KEYPOINTS + core.dim
+    if not policy._init_target_aux(weight, normalization, width):
+        return False
+    policy.target_keypoints = SpatialSoftmax(core.dim, AUX_KEYPOINTS, core.vision.fmap)
+    return True
+
+
+def target_features(policy: VLAPolicy, vision: Tensor, lang: Tensor) -> Tensor:
+    """(B, n_cams * 2 * AUX_KEYPOINTS + D) float32 input of the auxiliary head, from the outputs of
+    ``core.forward(..., with_inputs=True)``: every camera's keypoints (x, y in [-1, 1]), then the
+    instruction embedding."""
+    b = vision.shape[0]
+    kp = policy.target_keypoints(policy.core.vision.feature_maps(vision))  # (n_cams * B, 2K)
+    kp = kp.view(-1, b, kp.shape[-1]).transpose(0, 1).reshape(b, -1)
+    return torch.cat([kp, lang.float()], dim=1)

@@ -4,7 +4,8 @@ Training: a CVAE (style) encoder, a transformer over [CLS, state, action chunk] 
 positions, padded chunk steps masked), gives the posterior (mu, log sigma^2) of a latent z (32-d); a
 sample of z, projected, is the first encoder token of :class:`ObservationTransformer` (then the state,
 the instruction and the image feature tokens); the decoder's k learned queries regress the normalized
-action chunk. Loss = L1 over unpadded chunk steps + ``kl_weight`` * KL(q(z|a,s) || N(0, I)).
+action chunk. Loss = L1 over unpadded chunk steps + ``kl_weight`` * KL(q(z|a,s) || N(0, I)) (+
+``aux_target_weight`` * the auxiliary target-position MSE, :mod:`vla.policies.target_aux`).
 Inference: z = 0 (the prior mean).
 """
 
@@ -18,8 +19,9 @@ from torch import Tensor, nn
 
 from vla.policies.act.config import ACTConfig
 from vla.policies.base import PolicyFeatures, VLAPolicy
-from vla.policies.core import ObservationTransformer
+from vla.policies.core import ObservationTransformer, build_target_aux, target_features
 from vla.policies.normalize import Normalization
+from vla.policies.target_aux import TargetAuxMixin
 from vla.policies.transformer import TransformerEncoder, sinusoidal_pos_1d
 
 
@@ -29,7 +31,7 @@ def masked_l1(pred: Tensor, target: Tensor, valid: Tensor) -> Tensor:
     return err.sum() / (valid.sum().clamp_min(1) * pred.shape[-1])
 
 
-class ACTPolicy(VLAPolicy):
+class ACTPolicy(TargetAuxMixin, VLAPolicy):
     """Chunked CVAE transformer policy; outputs (B, k, 31) radians."""
 
     name = "act"
@@ -61,6 +63,8 @@ class ACTPolicy(VLAPolicy):
                 "vae_pos", sinusoidal_pos_1d(config.chunk_size + 2, d).unsqueeze(0), persistent=False
             )
         self.register_buffer("zero_latent", torch.zeros(1, config.latent_dim), persistent=False)
+        # built last, so that every other weight starts as it does without the auxiliary loss
+        build_target_aux(self, config.aux_target_weight, normalization)
 
     @property
     def language_encoder(self) -> nn.Module:
@@ -86,7 +90,8 @@ class ACTPolicy(VLAPolicy):
         return mu, log_var
 
     def forward(self, batch: Mapping[str, Any]) -> dict[str, Tensor]:
-        """Training loss: ``loss`` = ``l1`` + kl_weight * ``kld`` (``kld`` absent without the VAE)."""
+        """Training loss: ``loss`` = ``l1`` + kl_weight * ``kld`` (``kld`` absent without the VAE), plus
+        aux_target_weight * ``aux_target`` when the auxiliary loss is on."""
         target, valid = self.batch_targets(batch)
         out: dict[str, Tensor] = {}
         if self.config.use_vae:
@@ -96,7 +101,10 @@ class ACTPolicy(VLAPolicy):
         else:
             z = self.zero_latent.expand(target.shape[0], -1)
             kld = None
-        feats = self.core(self, batch, [self.latent_proj(z.to(self.zero_latent.dtype))])
+        aux = self.aux_target_weight > 0
+        feats = self.core(self, batch, [self.latent_proj(z.to(self.zero_latent.dtype))], with_inputs=aux)
+        if aux:
+            feats, vision, lang = feats
         l1 = masked_l1(self.action_head(feats), target, valid)
         loss = l1
         out["l1"] = l1.detach()
@@ -104,6 +112,8 @@ class ACTPolicy(VLAPolicy):
             loss = l1 + self.config.kl_weight * kld
             out["kld"] = kld.detach()
         out["loss"] = loss
+        if aux:
+            self._add_target_loss(out, target_features(self, vision, lang), batch)
         return out
 
     def _predict_normalized(self, batch: Mapping[str, Any]) -> Tensor:

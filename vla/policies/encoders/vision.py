@@ -136,6 +136,22 @@ def sinusoidal_pos_2d(h: int, w: int, dim: int) -> Tensor:
     return torch.cat((py, px), dim=-1).reshape(h * w, dim)
 
 
+class SpatialSoftmax(nn.Module):
+    """(N, C, h, w) features -> (N, 2K): expected (x, y) in [-1, 1] image coordinates (x right, y down) of
+    K learned keypoint heatmaps (a 1x1 conv, then a softmax over the h * w locations; Levine et al. 2016)."""
+
+    def __init__(self, channels: int, keypoints: int, fmap: tuple[int, int]) -> None:
+        super().__init__()
+        self.conv = nn.Conv2d(channels, keypoints, kernel_size=1)
+        h, w = fmap
+        ys, xs = torch.meshgrid(torch.linspace(-1, 1, h), torch.linspace(-1, 1, w), indexing="ij")
+        self.register_buffer("grid", torch.stack([xs.reshape(-1), ys.reshape(-1)], dim=1), persistent=False)
+
+    def forward(self, x: Tensor) -> Tensor:
+        att = torch.softmax(self.conv(x).flatten(2).float(), dim=-1)  # (N, K, hw)
+        return (att @ self.grid).flatten(1)  # (N, 2K)
+
+
 class VisionTokenizer(nn.Module):
     """Images of several cameras -> feature tokens (B, n_cams * h * w, dim) plus their positions (n_tok, dim).
 
@@ -184,6 +200,14 @@ class VisionTokenizer(nn.Module):
         if self.camera_embed is not None:
             pos = pos + self.camera_embed
         return pos.reshape(-1, pos.shape[-1])
+
+    def feature_maps(self, tokens: Tensor) -> Tensor:
+        """Tokens (B, n_cams * h * w, dim) of :meth:`forward` -> feature maps (n_cams * B, dim, h, w),
+        camera-major (camera c of sample i at row c * B + i)."""
+        b, _, d = tokens.shape
+        h, w = self.fmap
+        maps = tokens.reshape(b, self.n_cams, h, w, d).permute(1, 0, 4, 2, 3)
+        return maps.reshape(self.n_cams * b, d, h, w)
 
     def forward(self, images: list[Tensor]) -> Tensor:
         """List of uint8 (B, 3, H, W), one per camera -> tokens (B, n_cams * h * w, dim)."""

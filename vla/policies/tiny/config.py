@@ -22,10 +22,8 @@ class TinyConfig(PolicyConfig):
     token_dim: per-(step, DOF) code size of the factorized token head (``head=tokens``).
     n_bins, label_smoothing: as in the token policy.
     dropout: dropout in the trunk.
-    aux_target_weight: weight of an auxiliary loss (0 = off) that predicts the task's target object's start
-      position (``aux.target_xy``, world x, y, standardized by the dataset statistics) from the camera
-      keypoints alone, through a small MLP used in training only, so that the keypoints localize the target.
-      Needs a dataset with that label (``vla convert`` writes it).
+    aux_target_weight (every policy's, :class:`~vla.policies.config.PolicyConfig`): here the auxiliary head
+      reads the camera keypoints alone (the ones the trunk reads).
     """
 
     name: ClassVar[str] = "tiny"
@@ -41,7 +39,6 @@ class TinyConfig(PolicyConfig):
     n_bins: int = 256
     label_smoothing: float = 0.0
     dropout: float = 0.0
-    aux_target_weight: float = 0.0
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -60,12 +57,4 @@ class TinyConfig(PolicyConfig):
             "dropout",
             self.dropout,
             "0 <= x < 1",
-        )
-        _check(
-            isinstance(self.aux_target_weight, (int, float))
-            and not isinstance(self.aux_target_weight, bool)
-            and 0 <= self.aux_target_weight < float("inf"),
-            "aux_target_weight",
-            self.aux_target_weight,
-            "a finite number >= 0",
         )

@@ -6,9 +6,8 @@ MLP, an instruction embedding (hashed by default) and an MLP trunk, with a conti
   per-(step, DOF) embedding, GELU, then one shared Linear(token_dim, 256) -> logits; cross-entropy as the
   token policy. Far fewer parameters than a dense k x 31 x 256 output layer.
 - ``aux_target_weight > 0``: during training an MLP on the keypoints alone predicts the target object's
-  start position (``aux.target_xy``, standardized), and its mean squared error joins the loss; the logged
-  ``target_err_cm`` is the mean distance (cm, world x-y plane) between prediction and label. Inference
-  never runs it.
+  start position (``aux.target_xy``), and its mean squared error joins the loss
+  (:mod:`vla.policies.target_aux`). Inference never runs it.
 """
 
 from __future__ import annotations
@@ -20,37 +19,18 @@ import torch
 import torch.nn.functional as F
 from torch import Tensor, nn
 
-from vla.errors import DataError
-from vla.keys import TARGET_XY
 from vla.policies.act.model import masked_l1
 from vla.policies.base import PolicyFeatures, TokenHeadMixin, VLAPolicy
 from vla.policies.encoders.language import build_language_encoder
-from vla.policies.encoders.vision import ImageNormalizer, feature_map_size, small_cnn
+from vla.policies.encoders.vision import ImageNormalizer, SpatialSoftmax, feature_map_size, small_cnn
 from vla.policies.normalize import Normalization
+from vla.policies.target_aux import TargetAuxMixin
 from vla.policies.tiny.config import TinyConfig
 from vla.policies.token.model import token_loss
 from vla.policies.tokens import undiscretize
 
-AUX_HIDDEN = 64
-"""Width of the auxiliary target-position MLP."""
 
-
-class SpatialSoftmax(nn.Module):
-    """(N, C, h, w) features -> (N, 2K): expected (x, y) in [-1, 1] of K learned keypoint heatmaps."""
-
-    def __init__(self, channels: int, keypoints: int, fmap: tuple[int, int]) -> None:
-        super().__init__()
-        self.conv = nn.Conv2d(channels, keypoints, kernel_size=1)
-        h, w = fmap
-        ys, xs = torch.meshgrid(torch.linspace(-1, 1, h), torch.linspace(-1, 1, w), indexing="ij")
-        self.register_buffer("grid", torch.stack([xs.reshape(-1), ys.reshape(-1)], dim=1), persistent=False)
-
-    def forward(self, x: Tensor) -> Tensor:
-        att = torch.softmax(self.conv(x).flatten(2).float(), dim=-1)  # (N, K, hw)
-        return (att @ self.grid).flatten(1)  # (N, 2K)
-
-
-class TinyPolicy(TokenHeadMixin, VLAPolicy):
+class TinyPolicy(TargetAuxMixin, TokenHeadMixin, VLAPolicy):
     """Small and fast on CPU; ``has_token_head`` is True only with ``head=tokens``."""
 
     name = "tiny"
@@ -96,18 +76,7 @@ class TinyPolicy(TokenHeadMixin, VLAPolicy):
         else:
             self.out = nn.Linear(width, k * a)
         # built last, so that every other weight starts as it does without the auxiliary loss
-        self.aux_target_weight = float(config.aux_target_weight)
-        if self.aux_target_weight > 0:
-            if normalization.target_mean is None:
-                raise DataError(
-                    f"policy.aux_target_weight={config.aux_target_weight} needs the dataset's {TARGET_XY} "
-                    "label, which it lacks: re-convert the raw episodes with vla convert"
-                )
-            self.register_buffer("target_mean", torch.from_numpy(normalization.target_mean.copy()))
-            self.register_buffer("target_std", torch.from_numpy(normalization.target_std.copy()))
-            self.target_head = nn.Sequential(
-                nn.Linear(kp_width, AUX_HIDDEN), nn.ReLU(), nn.Linear(AUX_HIDDEN, 2)
-            )
+        self._init_target_aux(config.aux_target_weight, normalization, kp_width)
 
     @property
     def language_encoder(self) -> nn.Module:
@@ -141,21 +110,6 @@ class TinyPolicy(TokenHeadMixin, VLAPolicy):
             raise AttributeError("tiny policy with head=continuous has no token logits")
         return self._logits(self._features(batch_obs))
 
-    def _target_loss(self, kp: Tensor, batch: Mapping[str, Any]) -> dict[str, Tensor]:
-        """The auxiliary localization loss (MSE on the standardized x, y) and its error in cm."""
-        xy = batch.get(TARGET_XY)
-        if xy is None:
-            raise DataError(
-                f"policy.aux_target_weight={self.aux_target_weight} but the batch has no '{TARGET_XY}': "
-                "train on a dataset that vla convert wrote with the label"
-            )
-        if xy.shape != (kp.shape[0], 2):
-            raise DataError(f"'{TARGET_XY}' has shape {tuple(xy.shape)}: expected ({kp.shape[0]}, 2)")
-        pred = self.target_head(kp.float())
-        mse = F.mse_loss(pred, (xy.float() - self.target_mean) / self.target_std)
-        err = ((pred.detach() * self.target_std + self.target_mean - xy.float()).norm(dim=1)).mean()
-        return {"aux_target": mse, "target_err_cm": 100.0 * err}
-
     def forward(self, batch: Mapping[str, Any]) -> dict[str, Tensor]:
         target, valid = self.batch_targets(batch)
         h, kp = self._encode(batch)
@@ -166,10 +120,7 @@ class TinyPolicy(TokenHeadMixin, VLAPolicy):
             l1 = masked_l1(pred, target, valid)
             out = {"loss": l1, "l1": l1.detach()}
         if self.aux_target_weight > 0:
-            aux = self._target_loss(kp, batch)
-            out["loss"] = out["loss"] + self.aux_target_weight * aux["aux_target"]
-            out["aux_target"] = aux["aux_target"].detach()
-            out["target_err_cm"] = aux["target_err_cm"]
+            self._add_target_loss(out, kp, batch)
         return out
 
     def _predict_normalized(self, batch: Mapping[str, Any]) -> Tensor:

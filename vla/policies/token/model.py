@@ -2,8 +2,9 @@
 
 Each DOF of the normalized action ([-1, 1]) is discretized into ``n_bins`` (256) equal bins. The decoder's
 k query features (B, k, D) feed one linear layer to k x 31 x 256 logits: one categorical distribution per
-chunk step and DOF, all predicted in parallel. Loss: cross-entropy on unpadded steps. Actions are the bin
-centres of argmax tokens (``predict_chunk``) or of tokens sampled with a temperature (``sample``).
+chunk step and DOF, all predicted in parallel. Loss: cross-entropy on unpadded steps (+ the auxiliary
+target loss with ``aux_target_weight``, :mod:`vla.policies.target_aux`). Actions are the bin centres of
+argmax tokens (``predict_chunk``) or of tokens sampled with a temperature (``sample``).
 """
 
 from __future__ import annotations
@@ -16,8 +17,9 @@ import torch.nn.functional as F
 from torch import Tensor, nn
 
 from vla.policies.base import PolicyFeatures, TokenHeadMixin, VLAPolicy
-from vla.policies.core import ObservationTransformer
+from vla.policies.core import ObservationTransformer, build_target_aux, target_features
 from vla.policies.normalize import Normalization
+from vla.policies.target_aux import TargetAuxMixin
 from vla.policies.token.config import TokenConfig
 from vla.policies.tokens import discretize, undiscretize
 
@@ -48,7 +50,7 @@ def token_loss(
 ATTN_PROJ = ("qk_proj", "v_proj", "out_proj")
 
 
-class TokenPolicy(TokenHeadMixin, VLAPolicy):
+class TokenPolicy(TargetAuxMixin, TokenHeadMixin, VLAPolicy):
     """Discretized-action transformer policy (``has_token_head = True``)."""
 
     name = "token"
@@ -68,6 +70,8 @@ class TokenPolicy(TokenHeadMixin, VLAPolicy):
         float_names = ("core.state_proj", *(f"core.encoder.layers.0.self_attn.{n}" for n in ATTN_PROJ))
         names = {n for n, _ in self.named_modules()}
         self.int8_float_modules = tuple(n for n in float_names if n in names)
+        # built last, so that every other weight starts as it does without the auxiliary loss
+        build_target_aux(self, config.aux_target_weight, normalization)
 
     @property
     def language_encoder(self) -> nn.Module:
@@ -76,15 +80,23 @@ class TokenPolicy(TokenHeadMixin, VLAPolicy):
     def backbone_parameters(self) -> list[nn.Parameter]:
         return list(self.core.vision.backbones.parameters())
 
-    def token_logits(self, batch_obs: Mapping[str, Any]) -> Tensor:
-        """(B, k, action_dim, n_bins) logits."""
-        feats = self.core(self, batch_obs)
+    def _logits(self, feats: Tensor) -> Tensor:
         b, k, _ = feats.shape
         return self.head(feats).view(b, k, self.action_dim, self.n_bins)
 
+    def token_logits(self, batch_obs: Mapping[str, Any]) -> Tensor:
+        """(B, k, action_dim, n_bins) logits."""
+        return self._logits(self.core(self, batch_obs))
+
     def forward(self, batch: Mapping[str, Any]) -> dict[str, Tensor]:
         target, valid = self.batch_targets(batch)
-        return token_loss(self.token_logits(batch), target, valid, self.n_bins, self.config.label_smoothing)
+        if self.aux_target_weight <= 0:
+            logits = self.token_logits(batch)
+            return token_loss(logits, target, valid, self.n_bins, self.config.label_smoothing)
+        feats, vision, lang = self.core(self, batch, with_inputs=True)
+        out = token_loss(self._logits(feats), target, valid, self.n_bins, self.config.label_smoothing)
+        self._add_target_loss(out, target_features(self, vision, lang), batch)
+        return out
 
     def _predict_normalized(self, batch: Mapping[str, Any]) -> Tensor:
         return undiscretize(self.token_logits(batch).argmax(-1), self.n_bins)
