@@ -194,6 +194,14 @@
 #     --episodes 100 --eval-every 5 --val-seed 200000 --val-episodes 100 --set sim.image_size=64
 #     --grpo-set loss_agg=rollout --grpo-set kl_coef=0.1 --grpo-set max_steps=330 --test selected
 #     --baseline-eval data/experiments/tiny_aux_cup/tiny_tokens_aux_from8000/eval_009000
+# Measured (run 11): the start 50/100 on the test seeds (CI 40-60%), 57/100 on validation. 84 iterations
+# (6,384 rollouts) in 90.3 min, the stop heard at the limit; sampled success at T 0.4 0.54, 0.54, 0.50,
+# 0.55, 0.57, 0.66, 0.60, 0.66 per 10 iterations and 0.61 over the last 4; KL to the start 0.023 at the end.
+# Validation 38, 47, 28, 35, 63, 59, 49, 41, 53, 58, 60, 70, 73, 69, 61, 61/100 at iterations 5..80 and
+# 33/100 at 84. Selected: iteration 65 (validation 73/100; finished 68 min into the run), test 73/100
+# (CI 64-81%; no_grasp 19, knocked_over 6), +23: issue 6's +20 met under the rule fixed before the run.
+# The last checkpoint (84) fell to 25/100 on the test seeds (no_grasp 63), so the selection carries the
+# result. Plot: docs/img/grpo_run11_success_per_iteration.png.
 name: grpo_dart_cup
 root: data/experiments/grpo_dart_cup
 stages:
