@@ -21,7 +21,7 @@ from torch import Tensor, nn
 from vla.policies.base import PolicyFeatures, VLAPolicy
 from vla.policies.config import TransformerPolicyConfig
 from vla.policies.encoders.language import build_language_encoder
-from vla.policies.encoders.vision import SpatialSoftmax, VisionTokenizer
+from vla.policies.encoders.vision import SpatialSoftmax, VisionTokenizer, per_sample
 from vla.policies.normalize import Normalization
 from vla.policies.target_aux import AUX_KEYPOINTS
 from vla.policies.transformer import TransformerDecoder, TransformerEncoder
@@ -86,23 +86,19 @@ class ObservationTransformer(nn.Module):
         return (out, vision, lang) if with_inputs else out
 
 
-def build_target_aux(policy: VLAPolicy, weight: float, normalization: Normalization) -> bool:
-    """The auxiliary target head of a policy with a ``core`` (call it last in ``__init__``): a keypoint
-    layer (``target_keypoints``, AUX_KEYPOINTS per camera) over the projected feature maps, and the MLP on
-    those keypoints plus the instruction embedding. Returns whether the loss is on."""
+def build_target_aux(policy: VLAPolicy, weight: float, normalization: Normalization) -> None:
+    """The auxiliary target head of a policy with a ``core`` (call it last in ``__init__``; nothing with
+    ``weight`` 0): a keypoint layer (``target_keypoints``, AUX_KEYPOINTS per camera) over the projected
+    feature maps, and the MLP on those keypoints plus the instruction embedding."""
     core: ObservationTransformer = policy.core
     width = core.vision.n_cams * 2 * AUX_KEYPOINTS + core.dim
-    if not policy._init_target_aux(weight, normalization, width):
-        return False
-    policy.target_keypoints = SpatialSoftmax(core.dim, AUX_KEYPOINTS, core.vision.fmap)
-    return True
+    if policy._init_target_aux(weight, normalization, width):
+        policy.target_keypoints = SpatialSoftmax(core.dim, AUX_KEYPOINTS, core.vision.fmap)
 
 
 def target_features(policy: VLAPolicy, vision: Tensor, lang: Tensor) -> Tensor:
     """(B, n_cams * 2 * AUX_KEYPOINTS + D) float32 input of the auxiliary head, from the outputs of
     ``core.forward(..., with_inputs=True)``: every camera's keypoints (x, y in [-1, 1]), then the
     instruction embedding."""
-    b = vision.shape[0]
     kp = policy.target_keypoints(policy.core.vision.feature_maps(vision))  # (n_cams * B, 2K)
-    kp = kp.view(-1, b, kp.shape[-1]).transpose(0, 1).reshape(b, -1)
-    return torch.cat([kp, lang.float()], dim=1)
+    return torch.cat([per_sample(kp, vision.shape[0]), lang.float()], dim=1)

@@ -101,10 +101,8 @@ class ACTPolicy(TargetAuxMixin, VLAPolicy):
         else:
             z = self.zero_latent.expand(target.shape[0], -1)
             kld = None
-        aux = self.aux_target_weight > 0
-        feats = self.core(self, batch, [self.latent_proj(z.to(self.zero_latent.dtype))], with_inputs=aux)
-        if aux:
-            feats, vision, lang = feats
+        latent = self.latent_proj(z.to(self.zero_latent.dtype))
+        feats, vision, lang = self.core(self, batch, [latent], with_inputs=True)
         l1 = masked_l1(self.action_head(feats), target, valid)
         loss = l1
         out["l1"] = l1.detach()
@@ -112,7 +110,7 @@ class ACTPolicy(TargetAuxMixin, VLAPolicy):
             loss = l1 + self.config.kl_weight * kld
             out["kld"] = kld.detach()
         out["loss"] = loss
-        if aux:
+        if self.aux_target_weight > 0:
             self._add_target_loss(out, target_features(self, vision, lang), batch)
         return out
 

@@ -136,6 +136,12 @@ def sinusoidal_pos_2d(h: int, w: int, dim: int) -> Tensor:
     return torch.cat((py, px), dim=-1).reshape(h * w, dim)
 
 
+def per_sample(x: Tensor, batch: int) -> Tensor:
+    """Camera-major rows (n_cams * B, F) (camera c of sample i at row c * B + i) -> (B, n_cams * F), each
+    sample's cameras side by side."""
+    return x.reshape(-1, batch, x.shape[-1]).transpose(0, 1).reshape(batch, -1)
+
+
 class SpatialSoftmax(nn.Module):
     """(N, C, h, w) features -> (N, 2K): expected (x, y) in [-1, 1] image coordinates (x right, y down) of
     K learned keypoint heatmaps (a 1x1 conv, then a softmax over the h * w locations; Levine et al. 2016)."""

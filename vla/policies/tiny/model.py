@@ -22,7 +22,13 @@ from torch import Tensor, nn
 from vla.policies.act.model import masked_l1
 from vla.policies.base import PolicyFeatures, TokenHeadMixin, VLAPolicy
 from vla.policies.encoders.language import build_language_encoder
-from vla.policies.encoders.vision import ImageNormalizer, SpatialSoftmax, feature_map_size, small_cnn
+from vla.policies.encoders.vision import (
+    ImageNormalizer,
+    SpatialSoftmax,
+    feature_map_size,
+    per_sample,
+    small_cnn,
+)
 from vla.policies.normalize import Normalization
 from vla.policies.target_aux import TargetAuxMixin
 from vla.policies.tiny.config import TinyConfig
@@ -90,8 +96,7 @@ class TinyPolicy(TargetAuxMixin, TokenHeadMixin, VLAPolicy):
         images = self.batch_images(batch)
         b = images[0].shape[0]
         x = self.normalizer(torch.cat(images, dim=0) if self.n_cams > 1 else images[0])
-        kp = self.keypoints(self.cnn(x))  # (n_cams * B, 2K)
-        kp = kp.view(self.n_cams, b, -1).transpose(0, 1).reshape(b, -1)
+        kp = per_sample(self.keypoints(self.cnn(x)), b)  # (B, n_cams * 2K)
         state = self.state_mlp(self.batch_state(batch))
         lang = self.lang_proj(self.batch_language(batch, b, state.device))
         return self.trunk(torch.cat([kp.to(state.dtype), state, lang.to(state.dtype)], dim=1)), kp

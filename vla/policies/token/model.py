@@ -90,12 +90,10 @@ class TokenPolicy(TargetAuxMixin, TokenHeadMixin, VLAPolicy):
 
     def forward(self, batch: Mapping[str, Any]) -> dict[str, Tensor]:
         target, valid = self.batch_targets(batch)
-        if self.aux_target_weight <= 0:
-            logits = self.token_logits(batch)
-            return token_loss(logits, target, valid, self.n_bins, self.config.label_smoothing)
         feats, vision, lang = self.core(self, batch, with_inputs=True)
         out = token_loss(self._logits(feats), target, valid, self.n_bins, self.config.label_smoothing)
-        self._add_target_loss(out, target_features(self, vision, lang), batch)
+        if self.aux_target_weight > 0:
+            self._add_target_loss(out, target_features(self, vision, lang), batch)
         return out
 
     def _predict_normalized(self, batch: Mapping[str, Any]) -> Tensor:
