@@ -297,6 +297,42 @@ def test_aux_target_loss_teaches_the_keypoints_where_the_target_is(data, tmp_pat
     np.testing.assert_array_equal(loaded.normalization.target_std, with_target.target_std)
 
 
+def test_aux_language_lets_one_policy_locate_the_object_the_instruction_names(data):
+    """Multi-task: every image shows two squares, and the label is the one the instruction names (the upper
+    for the first task, the lower for the second). The same images come with both instructions, so the
+    keypoints alone can at best predict the midpoint (about 5 cm off); with ``aux_language`` the head also
+    reads the instruction embedding and places the named square."""
+    batch, norm = data
+    batch = dict(batch)
+    b = batch[OBS_STATE].shape[0]
+    t = torch.arange(b) % 20  # the step within each episode: both episodes show the same images
+    upper, lower = t % 4, (t + 2) % 4
+    head = torch.zeros(b, 3, H, H, dtype=torch.uint8)
+    for i, (r1, r2) in enumerate(zip(upper.tolist(), lower.tolist(), strict=True)):
+        head[i, :, 4 + 6 * r1 : 8 + 6 * r1, 4:8] = 255
+        head[i, :, 4 + 6 * r2 : 8 + 6 * r2, 20:24] = 255
+    batch[OBS_HEAD] = head
+    batch[OBS_WRIST] = head.flip(-1).contiguous()
+    rows = torch.where(torch.tensor([task == TASKS[0] for task in batch[TASK]]), upper, lower)
+    xy = torch.stack([0.40 + 0.02 * rows, -0.10 + 0.05 * rows], dim=1).float()
+    batch[TARGET_XY] = xy
+    with_target = Normalization(
+        norm.state_mean, norm.state_std, norm.action_low, norm.action_high,
+        target_mean=xy.mean(0).numpy(), target_std=xy.std(0).numpy(),
+    )  # fmt: skip
+    spread_cm = 100 * (xy - xy.mean(0)).norm(dim=1).mean().item()
+    errors = {}
+    for aux_language in (False, True):
+        torch.manual_seed(0)
+        cfg = dict(CONFIGS["tiny_tokens"], aux_target_weight=0.5, aux_language=aux_language)
+        m = make_policy(cfg, with_target, FEATURES)
+        assert m.target_head[0].in_features == 2 * 2 * TINY["keypoints"] + (64 if aux_language else 0)
+        train_steps(m, batch, steps=150, lr=3e-3)
+        with torch.no_grad():
+            errors[aux_language] = m(batch)["target_err_cm"].item()
+    assert errors[True] < 0.25 * spread_cm < 0.75 * spread_cm < errors[False], (errors, spread_cm)
+
+
 # --------------------------------------------------------------------------- checkpoints
 @pytest.mark.parametrize("name", ["act", "tiny_tokens"])
 def test_checkpoint_round_trip_identical_predictions(tmp_path: Path, name, data, monkeypatch):
@@ -716,6 +752,7 @@ def test_resnet18_backbone_builds_and_pretrained_offline_fails_cleanly(data, mon
         ({"name": "tiny", "aux_target_weight": -0.5}, "aux_target_weight"),
         ({"name": "tiny", "aux_target_weight": float("nan")}, "aux_target_weight"),
         ({"name": "act", "aux_target_weight": True}, "aux_target_weight"),
+        ({"name": "tiny", "aux_language": 1}, "aux_language"),
     ],
 )
 def test_bad_config_values_raise_config_error(cfg, match):

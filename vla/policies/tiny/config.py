@@ -23,7 +23,10 @@ class TinyConfig(PolicyConfig):
     n_bins, label_smoothing: as in the token policy.
     dropout: dropout in the trunk.
     aux_target_weight (every policy's, :class:`~vla.policies.config.PolicyConfig`): here the auxiliary head
-      reads the camera keypoints alone (the ones the trunk reads).
+      reads the camera keypoints (the ones the trunk reads).
+    aux_language: the auxiliary head also reads the instruction embedding (the trunk's ``lang_dim``
+      input). Needed by a multi-task policy, whose label is the position of the object the instruction
+      names: the keypoints alone cannot say which one that is.
     """
 
     name: ClassVar[str] = "tiny"
@@ -39,6 +42,7 @@ class TinyConfig(PolicyConfig):
     n_bins: int = 256
     label_smoothing: float = 0.0
     dropout: float = 0.0
+    aux_language: bool = False
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -52,6 +56,7 @@ class TinyConfig(PolicyConfig):
         )
         _positive_int(self, "keypoints", "state_hidden", "lang_dim", "hidden_dim", "n_layers", "token_dim")
         _check_token_head(self)
+        _check(isinstance(self.aux_language, bool), "aux_language", self.aux_language, "true | false")
         _check(
             isinstance(self.dropout, (int, float)) and 0 <= self.dropout < 1,
             "dropout",

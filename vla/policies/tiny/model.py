@@ -5,9 +5,9 @@ MLP, an instruction embedding (hashed by default) and an MLP trunk, with a conti
 - ``head=tokens``: factorized classification head: Linear -> (k * 31, token_dim) codes, plus a learned
   per-(step, DOF) embedding, GELU, then one shared Linear(token_dim, 256) -> logits; cross-entropy as the
   token policy. Far fewer parameters than a dense k x 31 x 256 output layer.
-- ``aux_target_weight > 0``: during training an MLP on the keypoints alone predicts the target object's
-  start position (``aux.target_xy``), and its mean squared error joins the loss
-  (:mod:`vla.policies.target_aux`). Inference never runs it.
+- ``aux_target_weight > 0``: during training an MLP on the keypoints (with ``aux_language``, also the
+  instruction embedding) predicts the target object's start position (``aux.target_xy``), and its mean
+  squared error joins the loss (:mod:`vla.policies.target_aux`). Inference never runs it.
 """
 
 from __future__ import annotations
@@ -82,7 +82,8 @@ class TinyPolicy(TargetAuxMixin, TokenHeadMixin, VLAPolicy):
         else:
             self.out = nn.Linear(width, k * a)
         # built last, so that every other weight starts as it does without the auxiliary loss
-        self._init_target_aux(config.aux_target_weight, normalization, kp_width)
+        aux_width = kp_width + (config.lang_dim if config.aux_language else 0)
+        self._init_target_aux(config.aux_target_weight, normalization, aux_width)
 
     @property
     def language_encoder(self) -> nn.Module:
@@ -92,14 +93,17 @@ class TinyPolicy(TargetAuxMixin, TokenHeadMixin, VLAPolicy):
         return list(self.cnn.parameters())
 
     def _encode(self, batch: Mapping[str, Any]) -> tuple[Tensor, Tensor]:
-        """(trunk features (B, hidden_dim), keypoints (B, n_cams * 2K) in [-1, 1] image coordinates)."""
+        """(trunk features (B, hidden_dim), the auxiliary head's input: keypoints (B, n_cams * 2K) in [-1, 1]
+        image coordinates, followed with ``aux_language`` by the instruction embedding (B, lang_dim))."""
         images = self.batch_images(batch)
         b = images[0].shape[0]
         x = self.normalizer(torch.cat(images, dim=0) if self.n_cams > 1 else images[0])
         kp = per_sample(self.keypoints(self.cnn(x)), b)  # (B, n_cams * 2K)
         state = self.state_mlp(self.batch_state(batch))
         lang = self.lang_proj(self.batch_language(batch, b, state.device))
-        return self.trunk(torch.cat([kp.to(state.dtype), state, lang.to(state.dtype)], dim=1)), kp
+        kp, lang = kp.to(state.dtype), lang.to(state.dtype)
+        aux_in = torch.cat([kp, lang], dim=1) if self.config.aux_language else kp
+        return self.trunk(torch.cat([kp, state, lang], dim=1)), aux_in
 
     def _features(self, batch: Mapping[str, Any]) -> Tensor:
         return self._encode(batch)[0]
@@ -117,7 +121,7 @@ class TinyPolicy(TargetAuxMixin, TokenHeadMixin, VLAPolicy):
 
     def forward(self, batch: Mapping[str, Any]) -> dict[str, Tensor]:
         target, valid = self.batch_targets(batch)
-        h, kp = self._encode(batch)
+        h, aux_in = self._encode(batch)
         if self.has_token_head:
             out = token_loss(self._logits(h), target, valid, self.n_bins, self.config.label_smoothing)
         else:
@@ -125,7 +129,7 @@ class TinyPolicy(TargetAuxMixin, TokenHeadMixin, VLAPolicy):
             l1 = masked_l1(pred, target, valid)
             out = {"loss": l1, "l1": l1.detach()}
         if self.aux_target_weight > 0:
-            self._add_target_loss(out, kp, batch)
+            self._add_target_loss(out, aux_in, batch)
         return out
 
     def _predict_normalized(self, batch: Mapping[str, Any]) -> Tensor:
