@@ -7,7 +7,10 @@
 # side by side with tiny_aux_multi's tiny token policy on the same demos and test seeds.
 #   vla pipeline experiment=tiny_aux_multi only=[collect,convert]   (the shared dataset)
 #   vla pipeline experiment=act_aux_multi
-# Planned in session 20 before it ran; eval: 100 episodes per task on the test seeds from 100000.
+# Planned in session 20; eval: 100 episodes per task on the test seeds from 100000.
+# Not run yet: started in session 20 and stopped after a minute, when tiny_aux_multi's policy on the same
+# demos scored 3/500; the session's remaining time went to testing whether that policy was under-trained
+# (7/500 at twice the updates). ACT's 7,500 updates at batch 32 are 1.5 epochs of these 163,614 frames.
 name: act_aux_multi
 root: data/experiments/act_aux_multi
 stages:
