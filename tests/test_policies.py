@@ -247,6 +247,18 @@ PRIMARY_LOSS = {
 }
 
 
+def label_rows(batch: dict, norm: Normalization, rows: torch.Tensor) -> tuple[torch.Tensor, Normalization]:
+    """Set ``batch[TARGET_XY]`` to each sample's image row as a position (x, y in metres); returns the labels
+    and ``norm`` with their statistics."""
+    xy = torch.stack([0.40 + 0.02 * rows, -0.10 + 0.05 * rows], dim=1).float()
+    batch[TARGET_XY] = xy
+    with_target = Normalization(
+        norm.state_mean, norm.state_std, norm.action_low, norm.action_high,
+        target_mean=xy.mean(0).numpy(), target_std=xy.std(0).numpy(),
+    )  # fmt: skip
+    return xy, with_target
+
+
 @pytest.mark.parametrize("name", sorted(PRIMARY_LOSS))
 def test_aux_target_loss_teaches_the_keypoints_where_the_target_is(data, tmp_path: Path, name: str):
     """With ``aux_target_weight`` a policy's image keypoints learn to locate the target: each episode's
@@ -261,12 +273,7 @@ def test_aux_target_loss_teaches_the_keypoints_where_the_target_is(data, tmp_pat
     for i, r in enumerate(rows.tolist()):
         head[i, :, 4 + 6 * r : 8 + 6 * r, 12:16] = 255
     batch[OBS_HEAD] = head
-    xy = torch.stack([0.40 + 0.02 * rows, -0.10 + 0.05 * rows], dim=1).float()
-    batch[TARGET_XY] = xy
-    with_target = Normalization(
-        norm.state_mean, norm.state_std, norm.action_low, norm.action_high,
-        target_mean=xy.mean(0).numpy(), target_std=xy.std(0).numpy(),
-    )  # fmt: skip
+    xy, with_target = label_rows(batch, norm, rows)
     plain = build(name, norm)
     assert not any(k.startswith("target") for k in plain.state_dict())
     torch.manual_seed(0)
@@ -314,12 +321,7 @@ def test_aux_language_lets_one_policy_locate_the_object_the_instruction_names(da
     batch[OBS_HEAD] = head
     batch[OBS_WRIST] = head.flip(-1).contiguous()
     rows = torch.where(torch.tensor([task == TASKS[0] for task in batch[TASK]]), upper, lower)
-    xy = torch.stack([0.40 + 0.02 * rows, -0.10 + 0.05 * rows], dim=1).float()
-    batch[TARGET_XY] = xy
-    with_target = Normalization(
-        norm.state_mean, norm.state_std, norm.action_low, norm.action_high,
-        target_mean=xy.mean(0).numpy(), target_std=xy.std(0).numpy(),
-    )  # fmt: skip
+    xy, with_target = label_rows(batch, norm, rows)
     spread_cm = 100 * (xy - xy.mean(0)).norm(dim=1).mean().item()
     errors = {}
     for aux_language in (False, True):

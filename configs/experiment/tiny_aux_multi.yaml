@@ -25,6 +25,11 @@
 #   (validation CE 1.032, target error 2.58 cm; inference 2.87 ms p50)
 #   vla eval checkpoint=data/experiments/tiny_aux_multi/tiny_tokens_aux_to32000 task=all episodes=500
 #     seed=100000 workers=2 sim.image_size=64 out=data/experiments/tiny_aux_multi/eval/nominal_to32000
+# On the training scenes themselves (seeds 0..99, the layouts of the first 100 demos, no noise), step 32000
+# scores 2/100 (no_grasp 62, knocked_over 35): it fails where it was trained too, so this is not a gap
+# between training and test scenes but closed-loop error that 120 demos per task do not teach it to undo.
+#   vla eval checkpoint=data/experiments/tiny_aux_multi/tiny_tokens_aux_to32000 task=all episodes=100
+#     seed=0 workers=2 sim.image_size=64 out=data/experiments/tiny_aux_multi/eval/train_seeds_to32000
 # The recipe does not carry: 120 demos per task (300 for the single task) in a scene where the target
 # stands beside the other objects; it reaches the instructed object (wrong_object 0-1 of 500) but does not
 # grasp it. The heldout-paraphrase eval was not run (at 1% nominal it would say nothing).
