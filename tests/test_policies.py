@@ -328,7 +328,7 @@ def test_aux_language_lets_one_policy_locate_the_object_the_instruction_names(da
         torch.manual_seed(0)
         cfg = dict(CONFIGS["tiny_tokens"], aux_target_weight=0.5, aux_language=aux_language)
         m = make_policy(cfg, with_target, FEATURES)
-        assert m.target_head[0].in_features == 2 * 2 * TINY["keypoints"] + (64 if aux_language else 0)
+        assert m.target_head[0].in_features == 2 * 2 * TINY["keypoints"] + aux_language * m.config.lang_dim
         train_steps(m, batch, steps=150, lr=3e-3)
         with torch.no_grad():
             errors[aux_language] = m(batch)["target_err_cm"].item()

@@ -92,9 +92,9 @@ class TinyPolicy(TargetAuxMixin, TokenHeadMixin, VLAPolicy):
     def backbone_parameters(self) -> list[nn.Parameter]:
         return list(self.cnn.parameters())
 
-    def _encode(self, batch: Mapping[str, Any]) -> tuple[Tensor, Tensor]:
-        """(trunk features (B, hidden_dim), the auxiliary head's input: keypoints (B, n_cams * 2K) in [-1, 1]
-        image coordinates, followed with ``aux_language`` by the instruction embedding (B, lang_dim))."""
+    def _encode(self, batch: Mapping[str, Any]) -> tuple[Tensor, Tensor, Tensor]:
+        """(trunk features (B, hidden_dim), keypoints (B, n_cams * 2K) in [-1, 1] image coordinates,
+        instruction embedding (B, lang_dim)): the trunk's output and two of its inputs."""
         images = self.batch_images(batch)
         b = images[0].shape[0]
         x = self.normalizer(torch.cat(images, dim=0) if self.n_cams > 1 else images[0])
@@ -102,8 +102,7 @@ class TinyPolicy(TargetAuxMixin, TokenHeadMixin, VLAPolicy):
         state = self.state_mlp(self.batch_state(batch))
         lang = self.lang_proj(self.batch_language(batch, b, state.device))
         kp, lang = kp.to(state.dtype), lang.to(state.dtype)
-        aux_in = torch.cat([kp, lang], dim=1) if self.config.aux_language else kp
-        return self.trunk(torch.cat([kp, state, lang], dim=1)), aux_in
+        return self.trunk(torch.cat([kp, state, lang], dim=1)), kp, lang
 
     def _features(self, batch: Mapping[str, Any]) -> Tensor:
         return self._encode(batch)[0]
@@ -121,14 +120,15 @@ class TinyPolicy(TargetAuxMixin, TokenHeadMixin, VLAPolicy):
 
     def forward(self, batch: Mapping[str, Any]) -> dict[str, Tensor]:
         target, valid = self.batch_targets(batch)
-        h, aux_in = self._encode(batch)
+        h, kp, lang = self._encode(batch)
         if self.has_token_head:
             out = token_loss(self._logits(h), target, valid, self.n_bins, self.config.label_smoothing)
         else:
             pred = self.out(h).view(-1, self.chunk_size, self.action_dim)
             l1 = masked_l1(pred, target, valid)
             out = {"loss": l1, "l1": l1.detach()}
-        if self.aux_target_weight > 0:
+        if self.aux_target_weight > 0:  # training only: inference never builds the head's input
+            aux_in = torch.cat([kp, lang], dim=1) if self.config.aux_language else kp
             self._add_target_loss(out, aux_in, batch)
         return out
 
