@@ -308,7 +308,8 @@ def test_aux_language_lets_one_policy_locate_the_object_the_instruction_names(da
     """Multi-task: every image shows two squares, and the label is the one the instruction names (the upper
     for the first task, the lower for the second). The same images come with both instructions, so the
     keypoints alone can at best predict the midpoint (about 5 cm off); with ``aux_language`` the head also
-    reads the instruction embedding and places the named square."""
+    reads the instruction embedding and places the named square; with ``film`` the instruction modulates
+    the conv stages, and the keypoints alone place it."""
     batch, norm = data
     batch = dict(batch)
     b = batch[OBS_STATE].shape[0]
@@ -324,15 +325,21 @@ def test_aux_language_lets_one_policy_locate_the_object_the_instruction_names(da
     xy, with_target = label_rows(batch, norm, rows)
     spread_cm = 100 * (xy - xy.mean(0)).norm(dim=1).mean().item()
     errors = {}
-    for aux_language in (False, True):
+    for variant in ("keypoints", "aux_language", "film"):
         torch.manual_seed(0)
+        aux_language = variant == "aux_language"
         cfg = dict(CONFIGS["tiny_tokens"], aux_target_weight=0.5, aux_language=aux_language)
+        cfg["film"] = variant == "film"
         m = make_policy(cfg, with_target, FEATURES)
         assert m.target_head[0].in_features == 2 * 2 * TINY["keypoints"] + aux_language * m.config.lang_dim
+        assert (m.film is not None) == (variant == "film")
         train_steps(m, batch, steps=150, lr=3e-3)
         with torch.no_grad():
-            errors[aux_language] = m(batch)["target_err_cm"].item()
-    assert errors[True] < 0.25 * spread_cm < 0.75 * spread_cm < errors[False], (errors, spread_cm)
+            errors[variant] = m(batch)["target_err_cm"].item()
+    # with FiLM the keypoints alone (the head reads no language) follow the named square: the instruction
+    # conditions the image features themselves
+    assert max(errors["aux_language"], errors["film"]) < 0.25 * spread_cm, (errors, spread_cm)
+    assert errors["keypoints"] > 0.75 * spread_cm, (errors, spread_cm)
 
 
 # --------------------------------------------------------------------------- checkpoints
@@ -565,15 +572,21 @@ def test_learned_policy_adapter(name, data):
 
 
 @pytest.mark.parametrize("int8", [False, True], ids=["fp32", "int8"])
-@pytest.mark.parametrize("name", [*CONFIGS, "act_resnet18"])
+@pytest.mark.parametrize("name", [*CONFIGS, "act_resnet18", "tiny_film"])
 def test_traced_graph_gives_the_eager_chunks_for_every_instruction(name, int8, data):
     """LearnedPolicy(jit=True) runs a frozen TorchScript graph: the same chunks as eager PyTorch (also with
-    batch norm in a ResNet, which freezing must not fold), and the instruction stays an input (a sentence the
-    graph never saw changes the chunk as it does eagerly)."""
+    batch norm in a ResNet, which freezing must not fold, and with the instruction modulating the conv
+    stages, FiLM), and the instruction stays an input (a sentence the graph never saw changes the chunk as
+    it does eagerly)."""
     batch, norm = data
     torch.manual_seed(0)
-    cfg = dict(CONFIGS["act"], backbone="resnet18") if name == "act_resnet18" else CONFIGS[name]
+    cfg = {
+        "act_resnet18": dict(CONFIGS["act"], backbone="resnet18"),
+        "tiny_film": dict(CONFIGS["tiny"], film=True),
+    }.get(name) or CONFIGS[name]
     m = make_policy(cfg, norm, FEATURES)
+    if m.config.name == "tiny" and m.film is not None:  # zero-initialized: give the modulation an effect
+        torch.nn.init.normal_(m.film.weight, std=0.5)
     if int8:
         m = quantize_dynamic_int8(m)
     eager, traced = LearnedPolicy(m), LearnedPolicy(m, jit=True)
@@ -755,6 +768,7 @@ def test_resnet18_backbone_builds_and_pretrained_offline_fails_cleanly(data, mon
         ({"name": "tiny", "aux_target_weight": float("nan")}, "aux_target_weight"),
         ({"name": "act", "aux_target_weight": True}, "aux_target_weight"),
         ({"name": "tiny", "aux_language": 1}, "aux_language"),
+        ({"name": "tiny", "film": "yes"}, "film"),
     ],
 )
 def test_bad_config_values_raise_config_error(cfg, match):

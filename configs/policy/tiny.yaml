@@ -9,6 +9,7 @@ language_model: openai/clip-vit-base-patch32
 hash_buckets: 4096
 aux_target_weight: 0.0     # > 0: auxiliary target-localization loss (vla/policies/target_aux.py; needs aux.target_xy)
 aux_language: false        # true: the auxiliary head also reads the instruction embedding (multi-task)
+film: false                # true: the instruction embedding modulates the conv stages (FiLM, multi-task)
 channels: [16, 32, 64, 64]
 keypoints: 32
 state_hidden: 64

@@ -55,6 +55,31 @@ def small_cnn(channels: tuple[int, ...]) -> nn.Sequential:
     return nn.Sequential(*layers)
 
 
+def film_width(channels: tuple[int, ...]) -> int:
+    """Size of the FiLM vector that :func:`small_cnn_film` takes: a (gamma, beta) pair per channel of every
+    stage."""
+    return 2 * sum(channels)
+
+
+def small_cnn_film(cnn: nn.Sequential, x: Tensor, film: Tensor) -> Tensor:
+    """Run a :func:`small_cnn` with feature-wise linear modulation (FiLM, Perez et al. 2018; as RT-1 and
+    BC-Z condition their image encoders on the instruction): after each stage's GroupNorm,
+    ``x <- x * (1 + gamma) + beta``, then the ReLU. ``film``: (N, :func:`film_width`) per image, stage by
+    stage, gammas then betas; all zeros gives the plain network."""
+    mods = list(cnn)
+    at = 0
+    for conv, norm, act in zip(mods[0::3], mods[1::3], mods[2::3], strict=True):
+        x = norm(conv(x))
+        c = x.shape[1]
+        gamma = film[:, at : at + c, None, None]
+        beta = film[:, at + c : at + 2 * c, None, None]
+        at += 2 * c
+        x = act(torch.addcmul(x + beta, x, gamma))
+    if at != film.shape[1]:
+        raise ConfigError(f"FiLM vector has {film.shape[1]} values; the network takes {at}")
+    return x
+
+
 class FusedFrozenBatchNorm2d(FrozenBatchNorm2d):
     """torchvision's FrozenBatchNorm2d (fixed statistics and affine, as in ACT/DETR) computed by one fused
     inference-mode ``batch_norm`` kernel instead of separate multiply and add passes; same values, same

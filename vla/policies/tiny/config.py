@@ -27,6 +27,8 @@ class TinyConfig(PolicyConfig):
     aux_language: the auxiliary head also reads the instruction embedding (the trunk's ``lang_dim``
       input). Needed by a multi-task policy, whose label is the position of the object the instruction
       names: the keypoints alone cannot say which one that is.
+    film: the instruction embedding modulates every conv stage (FiLM: a per-channel scale and shift after
+      each GroupNorm, zero-initialized), so that the keypoints themselves can follow the named object.
     """
 
     name: ClassVar[str] = "tiny"
@@ -43,6 +45,7 @@ class TinyConfig(PolicyConfig):
     label_smoothing: float = 0.0
     dropout: float = 0.0
     aux_language: bool = False
+    film: bool = False
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -57,6 +60,7 @@ class TinyConfig(PolicyConfig):
         _positive_int(self, "keypoints", "state_hidden", "lang_dim", "hidden_dim", "n_layers", "token_dim")
         _check_token_head(self)
         _check(isinstance(self.aux_language, bool), "aux_language", self.aux_language, "true | false")
+        _check(isinstance(self.film, bool), "film", self.film, "true | false")
         _check(
             isinstance(self.dropout, (int, float)) and 0 <= self.dropout < 1,
             "dropout",

@@ -5,6 +5,8 @@ MLP, an instruction embedding (hashed by default) and an MLP trunk, with a conti
 - ``head=tokens``: factorized classification head: Linear -> (k * 31, token_dim) codes, plus a learned
   per-(step, DOF) embedding, GELU, then one shared Linear(token_dim, 256) -> logits; cross-entropy as the
   token policy. Far fewer parameters than a dense k x 31 x 256 output layer.
+- ``film``: the instruction embedding modulates every conv stage (FiLM, as RT-1 and BC-Z), so that the
+  keypoints can follow the object the instruction names rather than every object in view.
 - ``aux_target_weight > 0``: during training an MLP on the keypoints (with ``aux_language``, also the
   instruction embedding) predicts the target object's start position (``aux.target_xy``), and its mean
   squared error joins the loss (:mod:`vla.policies.target_aux`). Inference never runs it.
@@ -26,8 +28,10 @@ from vla.policies.encoders.vision import (
     ImageNormalizer,
     SpatialSoftmax,
     feature_map_size,
+    film_width,
     per_sample,
     small_cnn,
+    small_cnn_film,
 )
 from vla.policies.normalize import Normalization
 from vla.policies.target_aux import TargetAuxMixin
@@ -81,6 +85,12 @@ class TinyPolicy(TargetAuxMixin, TokenHeadMixin, VLAPolicy):
             self.int8_float_modules = ("bins",)
         else:
             self.out = nn.Linear(width, k * a)
+        # FiLM generator, zero-initialized so that training starts from the unconditioned network
+        self.film: nn.Linear | None = None
+        if config.film:
+            self.film = nn.Linear(config.lang_dim, film_width(tuple(config.channels)))
+            nn.init.zeros_(self.film.weight)
+            nn.init.zeros_(self.film.bias)
         # built last, so that every other weight starts as it does without the auxiliary loss
         aux_width = kp_width + (config.lang_dim if config.aux_language else 0)
         self._init_target_aux(config.aux_target_weight, normalization, aux_width)
@@ -97,11 +107,14 @@ class TinyPolicy(TargetAuxMixin, TokenHeadMixin, VLAPolicy):
         instruction embedding (B, lang_dim)): the trunk's output and two of its inputs."""
         images = self.batch_images(batch)
         b = images[0].shape[0]
-        x = self.normalizer(torch.cat(images, dim=0) if self.n_cams > 1 else images[0])
-        kp = per_sample(self.keypoints(self.cnn(x)), b)  # (B, n_cams * 2K)
         state = self.state_mlp(self.batch_state(batch))
-        lang = self.lang_proj(self.batch_language(batch, b, state.device))
-        kp, lang = kp.to(state.dtype), lang.to(state.dtype)
+        lang = self.lang_proj(self.batch_language(batch, b, state.device)).to(state.dtype)
+        x = self.normalizer(torch.cat(images, dim=0) if self.n_cams > 1 else images[0])
+        if self.film is None:
+            fmap = self.cnn(x)
+        else:  # the cameras are stacked along the batch, camera-major: repeat the modulation to match
+            fmap = small_cnn_film(self.cnn, x, self.film(lang).repeat(self.n_cams, 1).to(x.dtype))
+        kp = per_sample(self.keypoints(fmap), b).to(state.dtype)  # (B, n_cams * 2K)
         return self.trunk(torch.cat([kp, state, lang], dim=1)), kp, lang
 
     def _features(self, batch: Mapping[str, Any]) -> Tensor:
