@@ -1,15 +1,17 @@
 # @package _global_
-# Issue 5 on CPU, multi-task, with the single task's amount of data: tiny_aux_multi (120 DART demos per
-# task, 7/500) changed in one thing, 300 demos per task as tiny_aux_cup had, so 1,500 episodes. Does the
-# recipe that took one task to 75/100 carry to five when each task gets as many demos?
-#   vla pipeline experiment=tiny_aux_multi300        (about 2.5 h on 2 cores; reruns reuse finished stages)
-# Collect: task=all, 1,500 episodes in three runs of 500 (seeds 0..499, 500..999, 1000..1499; episode i of
-# a run does task i mod 5, so 100 per task per run), DART noise as in tiny_aux_multi (3 in 4 episodes
-# perturbed, std 0.05 rad, tau 0.3 s). Convert writes aux.target_xy. Train: tiny, head=tokens, frozen
-# MiniLM, aux_target_weight 1.0, aux_language=true, batch 64 as tiny_aux_multi; 30,000 updates, so that the
-# run stays inside the issue's 60 minutes on this machine (16,000 took 30.4 min in session 20); about 4
-# epochs of these frames. Eval: 100 episodes per task on the test seeds from 100000, disjoint from training.
-# Planned in session 21 before it ran.
+# Issue 5 on CPU, multi-task, with more data per task: tiny_aux_multi (120 DART demos per task, 7/500)
+# changed in the amount of data. Planned (session 21, before it ran) with 300 demos per task as
+# tiny_aux_cup had, 1,500 episodes in three collects; cut to two collects, 1,000 episodes (200 per task),
+# before convert and training ran, because the third collect and its convert (about 30 min) would not
+# have left the session time for a 60-minute training and the evals. The name keeps the plan's.
+#   vla pipeline experiment=tiny_aux_multi300        (about 2 h on 2 cores; reruns reuse finished stages)
+# Collect: task=all, 1,000 episodes in two runs of 500 (seeds 0..499 and 500..999; episode i of a run does
+# task i mod 5, so 100 per task per run), DART noise as in tiny_aux_multi (3 in 4 episodes perturbed, std
+# 0.05 rad, tau 0.3 s). Convert writes aux.target_xy. Train: tiny, head=tokens, frozen MiniLM,
+# aux_target_weight 1.0, aux_language=true, batch 64 as tiny_aux_multi, seed 0; trained side by side with
+# tiny_film_multi300's FiLM policy, one core each (threads=1), with the number of updates both fit in the
+# issue's 60 minutes so run (set from their measured rate before the runs). Eval: 100 episodes per task on
+# the test seeds from 100000, disjoint from training.
 name: tiny_aux_multi300
 root: data/experiments/tiny_aux_multi300
 stages:
@@ -33,21 +35,10 @@ stages:
       noise.tau: 0.3
       noise.episodes_fraction: 0.75
       out: ${root}/episodes_b
-  - collect:
-      task: all
-      episodes: 500
-      seed: 1000
-      workers: 2
-      sim.image_size: 64
-      noise.std: 0.05
-      noise.tau: 0.3
-      noise.episodes_fraction: 0.75
-      out: ${root}/episodes_c
   - convert:
       raw:
         - ${root}/episodes_a
         - ${root}/episodes_b
-        - ${root}/episodes_c
       out: ${root}/lerobot
       repo_id: local/tiny_aux_multi300
       seed: 0
@@ -64,7 +55,7 @@ stages:
       val_episodes: 50
       val_every: 5000
       save_every: 5000
-      threads: 2
+      threads: 1
       seed: 0
   - eval:
       checkpoint: ${root}/tiny_tokens_aux
