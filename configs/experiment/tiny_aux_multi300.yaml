@@ -50,11 +50,11 @@ stages:
       policy.aux_language: true
       dataset: ${root}/lerobot
       out: ${root}/tiny_tokens_aux
-      steps: 30000
+      steps: 14000
       batch_size: 64
       val_episodes: 50
-      val_every: 5000
-      save_every: 5000
+      val_every: 3500
+      save_every: 3500
       threads: 1
       seed: 0
   - eval:
