@@ -12,6 +12,18 @@
 # tiny_film_multi300's FiLM policy, one core each (threads=1), with the number of updates both fit in the
 # issue's 60 minutes so run (set from their measured rate before the runs). Eval: 100 episodes per task on
 # the test seeds from 100000, disjoint from training.
+# Measured (session 21, 2-core machine): collect 1,000 episodes in 26 min (the expert kept 941: bottle 144/200
+# under the DART noise, the other tasks 199-200/200); convert 47.6 min (285,860 frames; 11 of it the reload
+# check, and a test suite shared the CPU for 10 min); train 53.3 min on one core beside the FiLM run (2.7 min
+# building the frame cache, 4.4 updates/s; validation CE 1.064, target error 2.66 cm). Greedy, test seeds
+# 100000.., 100 per task:
+#   2/500 (CI 0.1-1.4%): cup 0, box 2, bottle 0, move cup 0, move box 0;
+#   knocked_over 335, no_grasp 143, stopped_short 15, dropped 4, timeout 1, wrong_object 0
+#   vla eval checkpoint=data/experiments/tiny_aux_multi300/tiny_tokens_aux task=all condition=nominal
+#     episodes=500 seed=100000 workers=1 sim.image_size=64 video=true video_episodes=1
+#     out=data/experiments/tiny_aux_multi300/eval/nominal
+# 200 demos per task (against 120) and 14,000 updates do not change the outcome (tiny_aux_multi: 3/500 at
+# 16,000). The heldout-paraphrase eval was not run.
 name: tiny_aux_multi300
 root: data/experiments/tiny_aux_multi300
 stages:

@@ -11,6 +11,17 @@
 # aux_target_weight 1.0, batch 64, the same number of updates, seed 0; eval on the test seeds from 100000.
 # Planned in session 21 before it ran; trained side by side with tiny_aux_multi300's policy, one core
 # each (threads=1), so that the two are measured on the same machine in the same hour.
+# Measured (session 21, 2-core machine): train 62.4 min on one core beside the plain run (3.7 updates/s: the
+# FiLM passes cost about 15%; 2.4 min over the issue's 60); validation CE 1.074, target error 2.23 cm from the
+# keypoints alone (the plain run's keypoints with the instruction: 2.66 cm). Greedy, test seeds 100000..,
+# 100 per task:
+#   20/500 (CI 2.6-6.1%) against the plain run's 2/500 (CI 0.1-1.4%): cup 1, box 7, bottle 1, move cup 4,
+#   move box 7; knocked_over 252, no_grasp 188, stopped_short 28, dropped 10, timeout 2, wrong_object 0
+#   vla eval checkpoint=data/experiments/tiny_film_multi300/tiny_tokens_film task=all condition=nominal
+#     episodes=500 seed=100000 workers=2 sim.image_size=64 video=true video_episodes=1
+#     out=data/experiments/tiny_film_multi300/eval/nominal
+# FiLM is the first change that moves the multi-task policy (10x, the CIs apart), but 4% is far from the
+# issue's 60%. The heldout-paraphrase eval was not run.
 name: tiny_film_multi300
 root: data/experiments/tiny_film_multi300
 stages:
