@@ -21,7 +21,8 @@
 #     episodes=500 seed=100000 workers=2 sim.image_size=64 video=true video_episodes=1
 #     out=data/experiments/tiny_film_multi300/eval/nominal
 # FiLM is the first change that moves the multi-task policy (10x, the CIs apart), but 4% is far from the
-# issue's 60%. The heldout-paraphrase eval was not run.
+# issue's 60%. On held-out paraphrases (instructions=heldout, the same 500 seeds, workers=2): 17/500 (CI
+# 2.1-5.4%; cup 3, box 6, bottle 1, move cup 4, move box 3; wrong_object 0), as on the training wording.
 name: tiny_film_multi300
 root: data/experiments/tiny_film_multi300
 stages:
