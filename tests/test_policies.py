@@ -328,8 +328,9 @@ def test_aux_language_lets_one_policy_locate_the_object_the_instruction_names(da
     for variant in ("keypoints", "aux_language", "film"):
         torch.manual_seed(0)
         aux_language = variant == "aux_language"
-        cfg = dict(CONFIGS["tiny_tokens"], aux_target_weight=0.5, aux_language=aux_language)
-        cfg["film"] = variant == "film"
+        cfg = dict(
+            CONFIGS["tiny_tokens"], aux_target_weight=0.5, aux_language=aux_language, film=variant == "film"
+        )
         m = make_policy(cfg, with_target, FEATURES)
         assert m.target_head[0].in_features == 2 * 2 * TINY["keypoints"] + aux_language * m.config.lang_dim
         assert (m.film is not None) == (variant == "film")
@@ -585,7 +586,7 @@ def test_traced_graph_gives_the_eager_chunks_for_every_instruction(name, int8, d
         "tiny_film": dict(CONFIGS["tiny"], film=True),
     }.get(name) or CONFIGS[name]
     m = make_policy(cfg, norm, FEATURES)
-    if m.config.name == "tiny" and m.film is not None:  # zero-initialized: give the modulation an effect
+    if name == "tiny_film":  # zero-initialized: give the modulation an effect
         torch.nn.init.normal_(m.film.weight, std=0.5)
     if int8:
         m = quantize_dynamic_int8(m)
