@@ -1,0 +1,43 @@
+# @package _global_
+# Issue 5 on CPU, multi-task: tiny_film_multi300 (FiLM, 20/500 after 14,000 updates on one core beside
+# another run) given the whole machine for the issue's 60 minutes. It was at 3.3 epochs and still
+# underfitting (train CE 1.05, validation 1.07), and session 20's plain policy doubled its successes from
+# 16,000 to 32,000 updates, so the question is how far more updates take FiLM.
+#   vla pipeline experiment=tiny_aux_multi300 only=[collect,convert]   (the shared dataset, if not there yet)
+#   vla pipeline experiment=tiny_film_multi300_2core
+# Everything as tiny_film_multi300 (the same 1,000-episode dataset, tiny, head=tokens, frozen MiniLM, FiLM,
+# aux_target_weight 1.0, aux_language=false, batch 64, seed 0) except: threads=2 with nothing else on the
+# machine, and 22,000 updates, the number that fits 60 minutes at the 7.0-7.2 updates/s measured over
+# 150 updates on this machine (session 22, before the run; DDP over two single-thread processes made
+# 6.0-6.6). Eval as tiny_film_multi300: greedy, 100 episodes per task on the test seeds from 100000.
+# Planned in session 22 before it ran.
+name: tiny_film_multi300_2core
+root: data/experiments/tiny_film_multi300_2core
+stages:
+  - train:
+      policy: tiny
+      policy.head: tokens
+      policy.language: minilm
+      policy.aux_target_weight: 1.0
+      policy.aux_language: false
+      policy.film: true
+      dataset: data/experiments/tiny_aux_multi300/lerobot
+      out: ${root}/tiny_tokens_film
+      steps: 22000
+      batch_size: 64
+      val_episodes: 50
+      val_every: 5500
+      save_every: 5500
+      threads: 2
+      seed: 0
+  - eval:
+      checkpoint: ${root}/tiny_tokens_film
+      task: all
+      condition: nominal
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      video: true
+      video_episodes: 1
+      out: ${root}/eval/nominal
