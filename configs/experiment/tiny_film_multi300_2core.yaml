@@ -7,10 +7,11 @@
 #   vla pipeline experiment=tiny_film_multi300_2core
 # Everything as tiny_film_multi300 (the same 1,000-episode dataset, tiny, head=tokens, frozen MiniLM, FiLM,
 # aux_target_weight 1.0, aux_language=false, batch 64, seed 0) except: threads=2 with nothing else on the
-# machine, and 22,000 updates, the number that fits 60 minutes at the 7.0-7.2 updates/s measured over
-# 150 updates on this machine (session 22, before the run; DDP over two single-thread processes made
-# 6.0-6.6). Eval as tiny_film_multi300: greedy, 100 episodes per task on the test seeds from 100000.
-# Planned in session 22 before it ran.
+# machine, and 18,000 updates. Planned in session 22 at 22,000, the number 60 minutes give at the 7.0-7.2
+# updates/s measured over 150 updates (DDP over two single-thread processes made 6.0-6.6); the first
+# 3,000 updates of that run went at 5.5 updates/s (66 min for 22,000), so it was stopped and the plan cut
+# to 18,000 (55 min at 5.5) before it ran again. Eval as tiny_film_multi300: greedy, 100 episodes per task
+# on the test seeds from 100000.
 name: tiny_film_multi300_2core
 root: data/experiments/tiny_film_multi300_2core
 stages:
@@ -23,11 +24,11 @@ stages:
       policy.film: true
       dataset: data/experiments/tiny_aux_multi300/lerobot
       out: ${root}/tiny_tokens_film
-      steps: 22000
+      steps: 18000
       batch_size: 64
       val_episodes: 50
-      val_every: 5500
-      save_every: 5500
+      val_every: 4500
+      save_every: 4500
       threads: 2
       seed: 0
   - eval:
