@@ -3,6 +3,7 @@
   python scripts/bench_convert.py --hdf5          # HDF5 image compression: write/read time and size
   python scripts/bench_convert.py                 # vla convert frames/s, images=video and images=png
   python scripts/bench_convert.py --lerobot-act   # lerobot's own ACT trains 100 steps on the converted set
+  python scripts/bench_convert.py --columns <lerobot dir>   # verify's column reads: arrow against row by row
 
 Raw episodes are rendered by the real environment (``vla.sim.env.G1TableEnv``, both cameras) while the
 arms follow smooth scripted joint targets around the home posture (radians); default 10 episodes x 300
@@ -246,6 +247,36 @@ def lerobot_act(dataset: Path, repo_id: str, work: Path, steps: int, batch_size:
     return result
 
 
+def bench_columns(dataset: Path, names: list[str]) -> dict:
+    """Seconds to read whole columns of a converted dataset, as ``verify`` does, both ways side by side:
+    ``vla.data.lerobot.table_column`` on the arrow table against the ``hf_dataset.with_format("numpy")[name]``
+    read that ``verify`` used before session 22 (row by row inside ``datasets``); the arrays must agree."""
+    from vla.data.lerobot import load_dataset, table_column
+
+    t0 = time.perf_counter()
+    info = json.loads((dataset / "meta" / "info.json").read_text())
+    ds = load_dataset(dataset, f"local/{dataset.name}")
+    load_s = time.perf_counter() - t0
+    hf = ds.hf_dataset.with_format("numpy")
+    table = Table(title=f"column reads of {dataset} ({info['total_frames']} frames; load {load_s:.1f} s)")
+    for col in ("column", "arrow s", "row by row s", "ratio"):
+        table.add_column(col, justify="right")
+    out: dict = {"frames": info["total_frames"], "load_s": round(load_s, 2), "columns": {}}
+    for name in names:
+        t0 = time.perf_counter()
+        fast = table_column(ds.hf_dataset.data, name)
+        t_fast = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        slow = np.asarray(hf[name]) if fast.ndim == 1 else np.stack(hf[name])
+        t_slow = time.perf_counter() - t0
+        if not np.array_equal(fast, slow.reshape(fast.shape)):
+            raise SystemExit(f"column {name}: the two reads disagree")
+        out["columns"][name] = {"arrow_s": round(t_fast, 4), "row_by_row_s": round(t_slow, 2)}
+        table.add_row(name, f"{t_fast:.3f}", f"{t_slow:.1f}", f"{t_slow / max(t_fast, 1e-9):.0f}x")
+    console.print(table)
+    return out
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--work", type=Path, default=Path("/tmp/vla_bench_convert"), help="scratch directory")
@@ -258,8 +289,14 @@ def main() -> int:
     ap.add_argument("--lerobot-act", action="store_true", help="train lerobot's ACT on the video dataset")
     ap.add_argument("--steps", type=int, default=100)
     ap.add_argument("--batch-size", type=int, default=8)
+    ap.add_argument("--columns", type=Path, help="time verify's column reads on this converted dataset")
     ap.add_argument("--json", type=Path, help="also write the results here")
     args = ap.parse_args()
+    if args.columns:
+        results = bench_columns(args.columns.resolve(), ["episode_index", "observation.state"])
+        if args.json:
+            args.json.write_text(json.dumps(results, indent=2) + "\n")
+        return 0
 
     args.work.mkdir(parents=True, exist_ok=True)
     raw = args.work / f"raw_{args.episodes}x{args.frames}_{args.size}"

@@ -38,6 +38,7 @@ import numpy as np
 import torch
 
 from vla.data.atomic import atomic_file, atomic_write_json
+from vla.data.lerobot import table_column
 from vla.errors import ConfigError, DataError
 from vla.keys import ACTION, OBS_STATE, TARGET_XY, TASK
 
@@ -166,22 +167,22 @@ class ChunkDataset:
     # ------------------------------------------------------------------ rows
     def _load_rows(self) -> None:
         table = self._lerobot.hf_dataset.data  # a pyarrow-backed table of every row (all episodes)
-        index = _column(table, "index").astype(np.int64)
+        index = table_column(table, "index").astype(np.int64)
         n = len(index)
         if not np.array_equal(index, np.arange(n)):
             raise DataError(
                 f"{self.root}: frame 'index' column is not 0..{n - 1} in row order; re-convert the dataset"
             )
-        self.states = _column(table, OBS_STATE).astype(np.float32).reshape(n, -1)
-        self.actions = _column(table, ACTION).astype(np.float32).reshape(n, -1)
-        self.episode_index = _column(table, "episode_index").astype(np.int64)
-        self.frame_index = _column(table, "frame_index").astype(np.int64)
-        self.timestamps = _column(table, "timestamp").astype(np.float64)
-        self.task_index = _column(table, "task_index").astype(np.int64)
+        self.states = table_column(table, OBS_STATE).astype(np.float32).reshape(n, -1)
+        self.actions = table_column(table, ACTION).astype(np.float32).reshape(n, -1)
+        self.episode_index = table_column(table, "episode_index").astype(np.int64)
+        self.frame_index = table_column(table, "frame_index").astype(np.int64)
+        self.timestamps = table_column(table, "timestamp").astype(np.float64)
+        self.task_index = table_column(table, "task_index").astype(np.int64)
         self.target_xy: np.ndarray | None = None
         checked = [("observation.state", self.states), ("action", self.actions)]
         if TARGET_XY in self.info["features"]:
-            self.target_xy = _column(table, TARGET_XY).astype(np.float32).reshape(n, 2)
+            self.target_xy = table_column(table, TARGET_XY).astype(np.float32).reshape(n, 2)
             checked.append((TARGET_XY, self.target_xy))
         for name, arr in checked:
             if not np.isfinite(arr).all():
@@ -195,9 +196,9 @@ class ChunkDataset:
             self.tasks[int(row)] = str(text)
         episodes = self._lerobot.meta.episodes.data  # arrow table (column access without row decoding)
         e = episodes.num_rows
-        self.episode_from = _column(episodes, "dataset_from_index").astype(np.int64)
-        self.episode_to = _column(episodes, "dataset_to_index").astype(np.int64)
-        ep_ids = _column(episodes, "episode_index").astype(np.int64)
+        self.episode_from = table_column(episodes, "dataset_from_index").astype(np.int64)
+        self.episode_to = table_column(episodes, "dataset_to_index").astype(np.int64)
+        ep_ids = table_column(episodes, "episode_index").astype(np.int64)
         if not np.array_equal(ep_ids, np.arange(e)):
             raise DataError(f"{self.root}: episode indices are not 0..{e - 1}; re-convert the dataset")
         if n != int(self.episode_to[-1] if e else 0) or not np.array_equal(
@@ -316,9 +317,9 @@ class ChunkDataset:
         import av
 
         meta = self._episodes_meta
-        chunk = _column(meta, f"videos/{key}/chunk_index").astype(np.int64)
-        file = _column(meta, f"videos/{key}/file_index").astype(np.int64)
-        from_ts = _column(meta, f"videos/{key}/from_timestamp").astype(np.float64)
+        chunk = table_column(meta, f"videos/{key}/chunk_index").astype(np.int64)
+        file = table_column(meta, f"videos/{key}/file_index").astype(np.int64)
+        from_ts = table_column(meta, f"videos/{key}/from_timestamp").astype(np.float64)
         pattern = self.info["video_path"]
         for c, f in sorted({(int(a), int(b)) for a, b in zip(chunk, file)}):
             eps = np.flatnonzero((chunk == c) & (file == f))
@@ -607,21 +608,6 @@ def _open_lerobot(root: Path, repo_id: str | None):
     except Exception as ex:  # lerobot raises many kinds for a broken folder
         msg = str(ex).strip().splitlines()[0] if str(ex).strip() else type(ex).__name__
         raise DataError(f"{root}: lerobot cannot open the dataset ({msg})") from None
-
-
-def _column(table, name: str) -> np.ndarray:
-    """A numeric (or fixed-size-list) arrow column as a flat-per-row numpy array."""
-    import pyarrow as pa
-
-    try:
-        col = table.column(name)
-    except KeyError:
-        raise DataError(f"dataset rows have no {name!r} column") from None
-    arr = col.combine_chunks() if isinstance(col, pa.ChunkedArray) else col
-    if pa.types.is_fixed_size_list(arr.type) or pa.types.is_list(arr.type):
-        n = len(arr)
-        return arr.flatten().to_numpy(zero_copy_only=False).reshape(n, -1)
-    return arr.to_numpy(zero_copy_only=False)
 
 
 class _progress:

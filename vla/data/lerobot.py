@@ -271,6 +271,23 @@ def _to_uint8_hwc(img: Any) -> np.ndarray:
     return arr
 
 
+def table_column(table, name: str) -> np.ndarray:
+    """Column ``name`` of a pyarrow table (``LeRobotDataset.hf_dataset.data``) as numpy in one pass: numeric
+    columns as (N,), fixed-size-list columns as (N, width). Reading through ``hf_dataset[name]`` instead goes
+    row by row (minutes for a few hundred thousand frames)."""
+    import pyarrow as pa
+
+    try:
+        col = table.column(name)
+    except KeyError:
+        raise DataError(f"dataset rows have no {name!r} column") from None
+    arr = col.combine_chunks() if isinstance(col, pa.ChunkedArray) else col
+    if pa.types.is_fixed_size_list(arr.type) or pa.types.is_list(arr.type):
+        n = len(arr)
+        return arr.flatten().to_numpy(zero_copy_only=False).reshape(n, -1)
+    return arr.to_numpy(zero_copy_only=False)
+
+
 def verify(
     root: Path,
     repo_id: str,
@@ -290,12 +307,14 @@ def verify(
     total = sum(len(e["action"]) for e in expected)
     if ds.num_frames != total:
         raise DataError(f"{root}: reloaded {ds.num_frames} frames, wrote {total}")
-    hf = ds.hf_dataset.with_format("numpy")
-    ep_col = np.asarray(hf["episode_index"])
-    state_col = np.stack(hf[OBS_STATE]).astype(np.float32, copy=False)
-    action_col = np.stack(hf[ACTION]).astype(np.float32, copy=False)
-    index_col = np.asarray(hf["index"])
-    target_col = np.stack(hf[TARGET_XY]).astype(np.float32, copy=False) if TARGET_XY in ds.features else None
+    table = ds.hf_dataset.data
+    ep_col = table_column(table, "episode_index")
+    state_col = table_column(table, OBS_STATE).astype(np.float32, copy=False)
+    action_col = table_column(table, ACTION).astype(np.float32, copy=False)
+    index_col = table_column(table, "index")
+    target_col = (
+        table_column(table, TARGET_XY).astype(np.float32, copy=False) if TARGET_XY in ds.features else None
+    )
     for k, e in enumerate(expected):
         rows = np.flatnonzero(ep_col == k)
         src = e["source"]
