@@ -12,6 +12,17 @@
 # 3,000 updates of that run went at 5.5 updates/s (66 min for 22,000), so it was stopped and the plan cut
 # to 18,000 (55 min at 5.5) before it ran again. Eval as tiny_film_multi300: greedy, 100 episodes per task
 # on the test seeds from 100000.
+# Measured (session 22, 2-core machine, nothing else running): train 53.3 min (3,200 s; the frame cache was
+# already built, which took 2.4-2.7 min in session 21), 5.7 updates/s on average; validation CE 1.047
+# (tiny_film_multi300: 1.074), target error 2.12 cm (2.23). Greedy, test seeds 100000.., 100 per task:
+#   31/500 (CI 4.4-8.7%) against tiny_film_multi300's 20/500 (CI 2.6-6.1%): cup 3, box 25 (CI 18-34%),
+#   bottle 0, move cup 2, move box 1; knocked_over 263, no_grasp 168, stopped_short 19, dropped 14,
+#   timeout 3, wrong_object 2 (0.4%); inference 3.1 ms p50
+#   vla eval checkpoint=data/experiments/tiny_film_multi300_2core/tiny_tokens_film task=all
+#     condition=nominal episodes=500 seed=100000 workers=2 sim.image_size=64 video=true video_episodes=1
+#     out=data/experiments/tiny_film_multi300_2core/eval/nominal
+# 29% more updates and validation CE down 0.027 give 31 against 20 successes, the CIs overlapping; the gain
+# is nearly all pick_blue_box (25 against 7). Still far from the issue's 60%.
 name: tiny_film_multi300_2core
 root: data/experiments/tiny_film_multi300_2core
 stages:
