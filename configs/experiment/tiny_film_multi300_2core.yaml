@@ -23,6 +23,10 @@
 #     out=data/experiments/tiny_film_multi300_2core/eval/nominal
 # 29% more updates and validation CE down 0.027 give 31 against 20 successes, the CIs overlapping; the gain
 # is nearly all pick_blue_box (25 against 7). Still far from the issue's 60%.
+# Held-out paraphrases (instructions=heldout, the same seeds): 35/500 (CI 5.1-9.6%; cup 2, box 24, bottle 0,
+# move cup 6, move box 3; wrong_object 2), as on the training wording. condition=randomized (hues, light,
+# camera offsets and positions the nominal demos never show): 6/500 (CI 0.6-2.6%; cup 3, box 2, move box 1;
+# knocked_over 278, no_grasp 186, wrong_object 3). Both evals were added after the plan.
 name: tiny_film_multi300_2core
 root: data/experiments/tiny_film_multi300_2core
 stages:
@@ -53,3 +57,21 @@ stages:
       video: true
       video_episodes: 1
       out: ${root}/eval/nominal
+  - eval:
+      checkpoint: ${root}/tiny_tokens_film
+      task: all
+      instructions: heldout
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      out: ${root}/eval/heldout_paraphrases
+  - eval:
+      checkpoint: ${root}/tiny_tokens_film
+      task: all
+      condition: randomized
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      out: ${root}/eval/randomized
