@@ -27,6 +27,14 @@
 # move cup 6, move box 3; wrong_object 2), as on the training wording. condition=randomized (hues, light,
 # camera offsets and positions the nominal demos never show): 6/500 (CI 0.6-2.6%; cup 3, box 2, move box 1;
 # knocked_over 278, no_grasp 186, wrong_object 3). Both evals were added after the plan.
+# Chunk execution, nominal, the same seeds (added after the plan; the evals above are open loop, r = k = 10):
+#   receding r=5: 1/500 (CI 0.0-1.1%; no_grasp 457): re-planning mid-chunk breaks the grasp, as it did for
+#     tokens_cup_ablations' single-task policy (1/100 against 42/100)
+#   ensemble m=0.1: 59/500 (11.8%, CI 9.3-14.9%; cup 13, box 43, bottle 3, move cup 0, move box 0;
+#     knocked_over 70, no_grasp 318, stopped_short 32, timeout 11, dropped 10, wrong_object 0;
+#     444 policy calls per episode, 3.5 ms p50; 19.6 min for the 500 episodes)
+# The ensemble nearly doubles open loop (CIs apart): the averaged chunks knock far fewer objects over (70
+# against 263), though most of those episodes still end without a grasp.
 name: tiny_film_multi300_2core
 root: data/experiments/tiny_film_multi300_2core
 stages:
@@ -75,3 +83,25 @@ stages:
       workers: 2
       sim.image_size: 64
       out: ${root}/eval/randomized
+  - eval:
+      checkpoint: ${root}/tiny_tokens_film
+      task: all
+      condition: nominal
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: receding
+      executor.replan_interval: 5
+      out: ${root}/eval/nominal_receding5
+  - eval:
+      checkpoint: ${root}/tiny_tokens_film
+      task: all
+      condition: nominal
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/nominal_ensemble0.1
