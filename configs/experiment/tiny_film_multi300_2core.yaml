@@ -35,8 +35,8 @@
 #     444 policy calls per episode, 3.5 ms p50; 19.6 min for the 500 episodes)
 # The ensemble nearly doubles open loop (CIs apart): the averaged chunks knock far fewer objects over (70
 # against 263), though most of those episodes still end without a grasp.
-# Held-out paraphrases with the ensemble (m=0.1, added after the plan): 49/500 (9.8%, CI 7.5-12.7%
-#   cup 7, box 41, bottle 0, move cup 1, move box 0; knocked_over 78, no_grasp 331, wrong_object 0.
+# Held-out paraphrases with the ensemble (m=0.1, added after the plan): 49/500 (9.8%, CI 7.5-12.7%;
+#   cup 7, box 41, bottle 0, move cup 1, move box 0; knocked_over 78, no_grasp 331, wrong_object 0).
 name: tiny_film_multi300_2core
 root: data/experiments/tiny_film_multi300_2core
 stages:
