@@ -253,6 +253,9 @@ def bench_columns(dataset: Path, names: list[str]) -> dict:
     read that ``verify`` used before session 22 (row by row inside ``datasets``); the arrays must agree."""
     from vla.data.lerobot import load_dataset, table_column
 
+    if not (dataset / "meta" / "info.json").is_file():
+        print(f"error: --columns {dataset} is not a LeRobot dataset (no meta/info.json); run `vla convert`")
+        raise SystemExit(2)
     t0 = time.perf_counter()
     info = json.loads((dataset / "meta" / "info.json").read_text())
     ds = load_dataset(dataset, f"local/{dataset.name}")
