@@ -1,0 +1,82 @@
+# @package _global_
+# Issue 5 on CPU, multi-task: tiny_film_multi300_2core (FiLM, threads=2, 18,000 updates in 53.3 min:
+# 31/500 open loop, 59/500 with the temporal ensemble m=0.1) trained with a 3.3x higher learning rate and
+# an exponential moving average of the weights. That run underfits (train CE 1.03, validation 1.05, both
+# still falling at 4.3 epochs) and the 60 minutes allow no more updates, so the question is whether
+# larger steps fit more in the same updates, and whether averaged weights (as diffusion_policy and
+# robomimic evaluate) act more precisely in closed loop.
+#   vla pipeline experiment=tiny_aux_multi300 only=[collect,convert]   (the shared dataset, if not there yet)
+#   vla pipeline experiment=tiny_film_multi300_lr1e3_ema
+# Everything as tiny_film_multi300_2core (the same 1,000-episode dataset, tiny, head=tokens, frozen MiniLM,
+# FiLM, aux_target_weight 1.0, aux_language=false, batch 64, seed 0, threads=2, 18,000 updates, warmup 100
+# and cosine to 0.1x) except lr 1e-3 (was the default 3e-4) and ema=true (decay 0.999; checkpoints,
+# validation and eval use the averaged weights). Planned in session 23, before it ran. The same seed gives
+# the same batches, so the first updates compare step for step with tiny_film_multi300_2core's train loss.
+# Eval: greedy, 100 episodes per task on the test seeds from 100000, with the temporal ensemble m=0.1 first
+# (tiny_film_multi300_2core's best executor), then held-out paraphrases and randomized with it, then open
+# loop.
+name: tiny_film_multi300_lr1e3_ema
+root: data/experiments/tiny_film_multi300_lr1e3_ema
+stages:
+  - train:
+      policy: tiny
+      policy.head: tokens
+      policy.language: minilm
+      policy.aux_target_weight: 1.0
+      policy.aux_language: false
+      policy.film: true
+      dataset: data/experiments/tiny_aux_multi300/lerobot
+      out: ${root}/tiny_tokens_film
+      steps: 18000
+      batch_size: 64
+      lr: 1.0e-3
+      ema: true
+      val_episodes: 50
+      val_every: 4500
+      save_every: 4500
+      threads: 2
+      seed: 0
+  - eval:
+      checkpoint: ${root}/tiny_tokens_film
+      task: all
+      condition: nominal
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: true
+      video_episodes: 1
+      out: ${root}/eval/nominal_ensemble0.1
+  - eval:
+      checkpoint: ${root}/tiny_tokens_film
+      task: all
+      instructions: heldout
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/heldout_paraphrases_ensemble0.1
+  - eval:
+      checkpoint: ${root}/tiny_tokens_film
+      task: all
+      condition: randomized
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/randomized_ensemble0.1
+  - eval:
+      checkpoint: ${root}/tiny_tokens_film
+      task: all
+      condition: nominal
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      out: ${root}/eval/nominal
