@@ -17,6 +17,7 @@ from safetensors.torch import load_file
 
 from vla.data.dataset import AugmentConfig, ChunkDataset, split_episodes
 from vla.errors import DataError
+from vla.policies.checkpoint import load_policy, load_train_state, unaveraged_checkpoint
 from vla.train.bc import NonFiniteLoss, train
 from vla.train.config import TrainConfig
 from vla.train.logging import WandbConfig
@@ -95,7 +96,6 @@ def metrics(out: Path) -> tuple[list[float], dict[int, float]]:
 
 @pytest.mark.parametrize("policy", ["act", "token", "tiny"])
 def test_each_policy_overfits_two_episodes(dataset, tmp_path, policy):
-    from vla.policies.checkpoint import load_policy
 
     steps, max_loss, max_err = OVERFIT[policy]
     cfg = make_cfg(
@@ -141,11 +141,23 @@ def test_resume_follows_the_uninterrupted_run_exactly(dataset, tmp_path):
         assert a.keys() == b.keys()
         for key in a:
             assert torch.equal(a[key], b[key]), (name, key)
+    # the optimizer's (unaveraged) weights of the EMA run as a checkpoint of their own, for an EMA ablation
+    raw_dir = unaveraged_checkpoint(tmp_path / "full", tmp_path / "raw")
+    assert raw_dir == tmp_path / "raw" / "000008" and not (tmp_path / "raw" / "last").exists()
+    raw, averaged = load_policy(raw_dir).state_dict(), load_policy(tmp_path / "full").state_dict()
+    kept = load_train_state(tmp_path / "full")["model"]
+    assert raw.keys() == kept.keys() and all(torch.equal(raw[k], kept[k]) for k in raw)
+    assert any(not torch.equal(raw[k], averaged[k]) for k in raw if raw[k].is_floating_point())
+    meta = json.loads((raw_dir / "meta.json").read_text())
+    assert meta["ema"] is False and meta["unaveraged_from"] == str(tmp_path / "full/checkpoints/000008")
+    assert meta["step"] == 8 and not (raw_dir / "train_state.safetensors").exists()
 
 
 def test_resume_with_more_steps_trains_the_difference(dataset, tmp_path):
     out = tmp_path / "run"
     train(make_cfg(dataset, out, steps=6, save_every=0))
+    with pytest.raises(DataError, match="trained without EMA"):
+        unaveraged_checkpoint(out, tmp_path / "raw")
     more = train(make_cfg(dataset, out, steps=10, save_every=0, resume=True))
     assert (more.start_step, more.step, len(more.losses)) == (6, 10, 4)
     assert json.loads((out / "checkpoints/last/meta.json").read_text())["step"] == 10
@@ -155,7 +167,6 @@ def test_resume_with_more_steps_trains_the_difference(dataset, tmp_path):
 
 
 def test_checkpoint_layout_config_and_wandb(dataset, tmp_path):
-    from vla.policies.checkpoint import load_policy
     from vla.policies.normalize import Normalization
 
     out = tmp_path / "run"
@@ -202,7 +213,6 @@ def test_existing_run_is_refused_unless_resume_or_overwrite(dataset, tmp_path):
 
 
 def test_nan_loss_stops_and_keeps_the_last_good_checkpoint(dataset, tmp_path):
-    from vla.policies.checkpoint import load_policy
 
     out = tmp_path / "run"
     # A learning rate of 1e30 (no warmup, no clipping) makes the first update blow the weights up to
@@ -267,7 +277,6 @@ def test_cli_config_errors_and_composed_config(tmp_path):
 
 
 def test_ddp_with_two_cpu_processes(dataset, tmp_path):
-    from vla.policies.checkpoint import load_policy
 
     out = tmp_path / "ddp"
     env = {**os.environ, "OMP_NUM_THREADS": "1"}

@@ -2,7 +2,8 @@
 
 Public API (see each module): :class:`VLAPolicy`, :class:`LearnedPolicy`, :class:`Policy`,
 :class:`PolicyFeatures`, :class:`Normalization`, :func:`make_policy`, :func:`policy_config_from_dict`,
-:func:`save_checkpoint`, :func:`load_policy`, :func:`average_checkpoints`, :func:`quantize_dynamic_int8`.
+:func:`save_checkpoint`, :func:`load_policy`, :func:`average_checkpoints`, :func:`unaveraged_checkpoint`,
+:func:`quantize_dynamic_int8`.
 """
 
 from vla.policies.base import LearnedPolicy, Policy, PolicyFeatures, VLAPolicy, collate_observations
@@ -16,6 +17,7 @@ from vla.policies.checkpoint import (
     save_checkpoint,
     state_dict_from_safetensors,
     state_dict_to_safetensors,
+    unaveraged_checkpoint,
 )
 from vla.policies.factory import make_policy, policy_config_from_dict
 from vla.policies.normalize import Normalization
@@ -40,4 +42,5 @@ __all__ = [
     "save_checkpoint",
     "state_dict_from_safetensors",
     "state_dict_to_safetensors",
+    "unaveraged_checkpoint",
 ]

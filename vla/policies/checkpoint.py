@@ -336,6 +336,31 @@ def average_checkpoints(
     return save_checkpoint(checkpoints_dir, ref, step=step, extra_meta=extra, update_last=update_last)
 
 
+def unaveraged_checkpoint(path: str | Path, checkpoints_dir: str | Path) -> Path:
+    """The raw (not averaged) weights of an ``ema=true`` checkpoint as a checkpoint of their own, in
+    ``<checkpoints_dir>/<step:06d>/`` (``last`` untouched); returns its dir. Such a checkpoint holds the EMA
+    weights in ``model.safetensors`` and the optimizer's weights in its train state (``model``, kept for
+    resume), so this isolates what the averaging does in closed loop: evaluate both. The meta gains
+    ``unaveraged_from`` and ``ema: false``; no train state is written. A checkpoint trained without EMA is
+    refused with a one-line :class:`DataError`."""
+    d = resolve_checkpoint_dir(path)
+    meta = read_meta(d)
+    state = load_train_state(d)
+    raw = state.get("model") if isinstance(state, dict) else None
+    if not meta.get("ema") or raw is None:
+        raise DataError(f"{d} was trained without EMA (ema=false): its weights are already the raw ones")
+    model = load_policy(d)
+    try:
+        model.load_state_dict(raw, strict=True)
+    except RuntimeError as e:
+        raise DataError(f"{d}: the raw weights in its train state do not fit its config.yaml ({e})") from None
+    own = _own_meta(model, int(meta["step"]))
+    extra = {k: v for k, v in meta.items() if k not in own}
+    extra.update(ema=False, unaveraged_from=str(d))
+    step = int(meta["step"])
+    return save_checkpoint(checkpoints_dir, model, step=step, extra_meta=extra, update_last=False)
+
+
 def load_train_state(path: str | Path) -> Any | None:
     """The ``train_state`` object saved with the checkpoint at ``path``, or None if it has none."""
     from safetensors import SafetensorError
