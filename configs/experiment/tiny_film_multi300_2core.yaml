@@ -118,3 +118,14 @@ stages:
       executor: ensemble
       executor.m: 0.1
       out: ${root}/eval/heldout_paraphrases_ensemble0.1
+  - eval:
+      checkpoint: ${root}/tiny_tokens_film
+      task: all
+      condition: nominal
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.01
+      out: ${root}/eval/nominal_ensemble0.01

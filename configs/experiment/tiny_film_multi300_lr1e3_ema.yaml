@@ -52,31 +52,22 @@ stages:
   - eval:
       checkpoint: ${root}/tiny_tokens_film
       task: all
-      instructions: heldout
-      episodes: 500
-      seed: 100000
-      workers: 2
-      sim.image_size: 64
-      executor: ensemble
-      executor.m: 0.1
-      out: ${root}/eval/heldout_paraphrases_ensemble0.1
-  - eval:
-      checkpoint: ${root}/tiny_tokens_film
-      task: all
-      condition: randomized
-      episodes: 500
-      seed: 100000
-      workers: 2
-      sim.image_size: 64
-      executor: ensemble
-      executor.m: 0.1
-      out: ${root}/eval/randomized_ensemble0.1
-  - eval:
-      checkpoint: ${root}/tiny_tokens_film
-      task: all
       condition: nominal
       episodes: 500
       seed: 100000
       workers: 2
       sim.image_size: 64
       out: ${root}/eval/nominal
+  # the EMA ablation without training twice: the run's own (unaveraged) weights, written by
+  #   .venv/bin/python scripts/unaveraged.py ${root}/tiny_tokens_film/checkpoints/018000 ${root}/unaveraged
+  - eval:
+      checkpoint: ${root}/unaveraged/018000
+      task: all
+      condition: nominal
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/unaveraged_nominal_ensemble0.1
