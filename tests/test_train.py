@@ -3,6 +3,7 @@ resume, checkpoints, NaN stop, refused inputs through the CLI, bf16 autocast and
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import os
 import subprocess
@@ -23,6 +24,16 @@ from vla.train.config import TrainConfig
 from vla.train.logging import WandbConfig
 
 ROOT = Path(__file__).resolve().parents[1]
+
+
+def _load_script(name: str):
+    """A module of ``scripts/`` (not a package), imported from its file."""
+    spec = importlib.util.spec_from_file_location(name, ROOT / "scripts" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 VLA = str(ROOT / ".venv" / "bin" / "vla") if (ROOT / ".venv" / "bin" / "vla").exists() else "vla"
 K = 6
 LENGTHS = [16, 20, 12]
@@ -120,6 +131,17 @@ def test_each_policy_overfits_two_episodes(dataset, tmp_path, policy):
     err = (model.predict_chunk(batch) - batch["action"]).abs()[~batch["action_is_pad"]].mean()
     print(policy, "prediction error", float(err), "rad")
     assert float(err) < max_err, (policy, float(err))
+    # scripts/probe_action_error.py measures the same error, per joint, on the run's held-out episode
+    probe = _load_script("probe_action_error")
+    per_step = probe.chunk_errors(model, ds, ds.frames_of(train_eps), batch=7)
+    assert per_step.shape[1] == 31 and abs(float(per_step.mean()) - float(err)) < 1e-5
+    out = tmp_path / f"{policy}_probe.json"
+    argv = ["--dataset", str(dataset), "--checkpoint", str(tmp_path / policy), "--val-episodes", "1"]
+    assert probe.main([*argv, "--stride", "1", "--threads", "1", "--out", str(out)]) == 0
+    (row,) = json.loads(out.read_text())
+    assert len(row["joints_rad"]) == 31 and row["chunk_steps"] > 0 and np.isfinite(row["mean_rad"])
+    assert abs(np.mean(list(row["joints_rad"].values())) - row["mean_rad"]) < 1e-6
+    assert probe.main([*argv, "--out", str(out)]) == 2  # an existing output is kept
 
 
 def test_resume_follows_the_uninterrupted_run_exactly(dataset, tmp_path):

@@ -1,0 +1,124 @@
+"""Which joints does a policy get wrong? Per-joint action error on a run's held-out frames, in radians.
+
+    .venv/bin/python scripts/probe_action_error.py --dataset data/experiments/tiny_aux_multi300/lerobot \\
+        --val-episodes 50 \\
+        --checkpoint data/experiments/tiny_film_multi300_2core/tiny_tokens_film/checkpoints/018000 \\
+        --checkpoint data/experiments/tiny_film_multi300_lr1e3_ema/tiny_tokens_film/checkpoints/018000
+
+For each checkpoint, the policy predicts its action chunk (``predict_chunk``: radians, what the executor
+receives; the argmax bins for a token head) on every ``--stride``-th frame of the validation episodes (the
+trainer's split: ``--val-episodes`` as the run's ``val_episodes``, seed from the checkpoint), and the mean
+absolute error against the demonstrated chunk (unpadded steps) is reported per joint group (waist, right
+arm, right hand, left arm and hand) and for the joints with the largest error, with the share of errors
+above 0.1 rad. Validation loss says how well a policy fits the demonstrations; this says where it misses,
+and in the units the robot moves in. The same frames serve every checkpoint, so the numbers compare side
+by side.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import torch
+from rich.console import Console
+from rich.table import Table
+
+from vla.data.dataset import ChunkDataset, split_episodes
+from vla.errors import VLAError
+from vla.policies.checkpoint import load_policy, read_meta
+from vla.sim.robots import (
+    LEFT_ARM_JOINTS,
+    LEFT_HAND_JOINTS,
+    RIGHT_ARM_JOINTS,
+    RIGHT_HAND_JOINTS,
+    UPPER_BODY_JOINTS,
+    WAIST_JOINTS,
+)
+
+GROUPS = {
+    "waist": WAIST_JOINTS,
+    "right arm": RIGHT_ARM_JOINTS,
+    "right hand": RIGHT_HAND_JOINTS,
+    "left arm + hand": LEFT_ARM_JOINTS + LEFT_HAND_JOINTS,
+}
+
+
+@torch.no_grad()
+def chunk_errors(policy, ds: ChunkDataset, rows: np.ndarray, batch: int = 128) -> torch.Tensor:
+    """(valid chunk steps, 31) absolute errors in radians over ``rows``."""
+    out = []
+    for i in range(0, len(rows), batch):
+        b = ds.get_batch(rows[i : i + batch])
+        err = (policy.predict_chunk(b).float() - b["action"].float()).abs()
+        out.append(err[~b["action_is_pad"]])
+    return torch.cat(out)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--dataset", required=True, type=Path)
+    ap.add_argument("--checkpoint", required=True, action="append", type=Path)
+    ap.add_argument("--val-episodes", type=int, default=50, help="the training run's val_episodes")
+    ap.add_argument("--stride", type=int, default=5, help="every n-th validation frame is scored")
+    ap.add_argument("--top", type=int, default=6, help="joints listed by largest error")
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--out", type=Path, help="write the results as JSON here")
+    args = ap.parse_args(argv)
+    torch.set_num_threads(args.threads)
+    console = Console()
+    try:
+        if args.out is not None and args.out.exists():
+            raise VLAError(f"{args.out} exists: choose another --out or delete it")
+        ds = ChunkDataset(args.dataset, progress=False)
+        results = []
+        for ckpt in args.checkpoint:
+            meta = read_meta(ckpt)
+            _, val_eps = split_episodes(
+                ds.num_episodes, args.val_episodes, int(meta.get("train", {}).get("seed", 0))
+            )
+            policy = load_policy(ckpt, device="cpu")
+            if policy.chunk_size != ds.chunk_size:
+                ds = ChunkDataset(args.dataset, chunk_size=policy.chunk_size, progress=False)
+            err = chunk_errors(policy, ds, ds.frames_of(val_eps)[:: args.stride])
+            per_joint = err.mean(0)
+            results.append(
+                {
+                    "checkpoint": str(ckpt),
+                    "chunk_steps": int(err.shape[0]),
+                    "mean_rad": float(err.mean()),
+                    "share_above_0.1rad": float((err > 0.1).float().mean()),
+                    "groups_rad": {
+                        g: float(per_joint[[UPPER_BODY_JOINTS.index(j) for j in js]].mean())
+                        for g, js in GROUPS.items()
+                    },
+                    "joints_rad": {j: float(per_joint[i]) for i, j in enumerate(UPPER_BODY_JOINTS)},
+                }
+            )
+    except VLAError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    table = Table(title=f"action error on held-out frames, rad ({args.dataset})")
+    table.add_column("", no_wrap=True)
+    for i in range(len(results)):
+        table.add_column(f"[{i + 1}]", justify="right")
+    table.add_row("all joints", *[f"{r['mean_rad']:.4f}" for r in results])
+    table.add_row("share > 0.1 rad", *[f"{100 * r['share_above_0.1rad']:.1f}%" for r in results])
+    for g in GROUPS:
+        table.add_row(g, *[f"{r['groups_rad'][g]:.4f}" for r in results])
+    ref = results[0]["joints_rad"]
+    for j in sorted(ref, key=ref.get, reverse=True)[: args.top]:
+        table.add_row(j, *[f"{r['joints_rad'][j]:.4f}" for r in results])
+    console.print(table)
+    for i, r in enumerate(results):
+        console.print(f"[{i + 1}] {r['checkpoint']}", markup=False, highlight=False, soft_wrap=True)
+    if args.out:
+        args.out.write_text(json.dumps(results, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
