@@ -141,6 +141,15 @@ def test_each_policy_overfits_two_episodes(dataset, tmp_path, policy):
     (row,) = json.loads(out.read_text())
     assert len(row["joints_rad"]) == 31 and row["chunk_steps"] > 0 and np.isfinite(row["mean_rad"])
     assert abs(np.mean(list(row["joints_rad"].values())) - row["mean_rad"]) < 1e-6
+    assert np.asarray(row["slot_rad"]).shape == np.asarray(row["hold_slot_rad"]).shape == (K, 31)
+    # the baseline that holds the current state: its error is the demonstrated motion, and it is not 0
+    held = (batch["observation.state"][:, None, :] - batch["action"]).abs()[~batch["action_is_pad"]]
+    assert (
+        row["hold_mean_rad"] > 0
+        and abs(float(probe.slot_errors(model, ds, ds.frames_of(train_eps))[1].mean()) - float(held.mean()))
+        < 1e-5
+    )
+    assert 0 <= row["slots_worse_than_2x_hold"] <= row["moving_slots"] <= K * 31
     assert probe.main([*argv, "--out", str(out)]) == 2  # an existing output is kept
 
 
