@@ -37,6 +37,10 @@
 # against 263), though most of those episodes still end without a grasp.
 # Held-out paraphrases with the ensemble (m=0.1, added after the plan): 49/500 (9.8%, CI 7.5-12.7%;
 #   cup 7, box 41, bottle 0, move cup 1, move box 0; knocked_over 78, no_grasp 331, wrong_object 0).
+# Ensemble m=0.01 (session 23, the same seeds): 39/500 (7.8%, CI 5.8-10.5%; cup 11, box 24, bottle 3,
+#   move cup 1, move box 0; no_grasp 381, knocked_over 43, stopped_short 24, dropped 9, timeout 4,
+#   wrong_object 0; 451 calls per episode): below m=0.1's 59/500. The heavier averaging knocks fewer
+#   objects over but closes on fewer of them.
 name: tiny_film_multi300_2core
 root: data/experiments/tiny_film_multi300_2core
 stages:

@@ -15,6 +15,25 @@
 # Eval: greedy, 100 episodes per task on the test seeds from 100000, with the temporal ensemble m=0.1 first
 # (tiny_film_multi300_2core's best executor), then held-out paraphrases and randomized with it, then open
 # loop.
+# Measured (session 23, 2-core machine, nothing else running during training): 18,000 updates in 49.9 min
+# (a first `vla train ... stop_after=1500` of 215.8 s to compare the loss early, then the pipeline resumed
+# it exactly: 2,777 s for the other 16,500). Faster fitting by the usual measures: train CE 1.44 against
+# 1.66 at updates 500-750 (the same batches), then a hair above it from update 4,000; validation accuracy
+# 0.724 (tiny_film_multi300_2core: 0.712), target error 1.73 cm (2.12), validation CE 1.069 (1.047).
+# Closed loop, greedy, test seeds 100000.., 100 per task:
+#   ensemble m=0.1: 9/500 (1.8%, CI 0.9-3.4%; cup 5, box 4, bottle 0, moves 0; no_grasp 364,
+#     knocked_over 116, stopped_short 10, timeout 1, wrong_object 0; 452 calls per episode, 3.2 ms p50)
+#     against tiny_film_multi300_2core's 59/500
+#   open loop: 1/500 (CI 0.0-1.1%; move box 1; knocked_over 326, no_grasp 161, wrong_object 5) against 31/500
+# Its held-out-paraphrase and randomized evals (planned) gave way to open loop and the unaveraged weights.
+# Why: scripts/probe_action_error.py (held-out frames, radians): mean joint error 0.0312 against 0.0218
+# (holding the current state: 0.0285), waist 0.117 against 0.059 rad, (chunk step, joint) slots more than
+# twice as wrong as holding still 41 against 26 of 230; the unaveraged weights 0.0313: the learning rate
+# did it, not the averaging.
+#   .venv/bin/python scripts/probe_action_error.py --dataset data/experiments/tiny_aux_multi300/lerobot
+#     --val-episodes 50 --checkpoint data/experiments/tiny_film_multi300_2core/tiny_tokens_film/checkpoints/018000
+#     --checkpoint data/experiments/tiny_film_multi300_lr1e3_ema/tiny_tokens_film/checkpoints/018000
+#     --checkpoint data/experiments/tiny_film_multi300_lr1e3_ema/unaveraged/018000
 name: tiny_film_multi300_lr1e3_ema
 root: data/experiments/tiny_film_multi300_lr1e3_ema
 stages:
