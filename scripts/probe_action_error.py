@@ -19,19 +19,18 @@ every checkpoint, so the numbers compare side by side.
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
-from pathlib import Path
 
 import numpy as np
 import torch
+from _probe import probe_parser, run_split
 from rich.console import Console
 from rich.table import Table
 
-from vla.data.dataset import ChunkDataset, split_episodes
+from vla.data.dataset import ChunkDataset
 from vla.errors import VLAError
-from vla.policies.checkpoint import load_policy, read_meta
+from vla.policies.checkpoint import load_policy
 from vla.sim.robots import (
     LEFT_ARM_JOINTS,
     LEFT_HAND_JOINTS,
@@ -80,14 +79,8 @@ def slot_errors(
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--dataset", required=True, type=Path)
-    ap.add_argument("--checkpoint", required=True, action="append", type=Path)
-    ap.add_argument("--val-episodes", type=int, default=50, help="the training run's val_episodes")
-    ap.add_argument("--stride", type=int, default=5, help="every n-th validation frame is scored")
+    ap = probe_parser(__doc__.splitlines()[0], val_episodes=50)
     ap.add_argument("--top", type=int, default=6, help="joints listed by largest error")
-    ap.add_argument("--threads", type=int, default=2)
-    ap.add_argument("--out", type=Path, help="write the results as JSON here")
     args = ap.parse_args(argv)
     torch.set_num_threads(args.threads)
     console = Console()
@@ -97,10 +90,7 @@ def main(argv: list[str] | None = None) -> int:
         ds = ChunkDataset(args.dataset, progress=False)
         results = []
         for ckpt in args.checkpoint:
-            meta = read_meta(ckpt)
-            _, val_eps = split_episodes(
-                ds.num_episodes, args.val_episodes, int(meta.get("train", {}).get("seed", 0))
-            )
+            _, val_eps = run_split(ds.num_episodes, ckpt, args.val_episodes)
             policy = load_policy(ckpt, device="cpu")
             if policy.chunk_size != ds.chunk_size:
                 ds = ChunkDataset(args.dataset, chunk_size=policy.chunk_size, progress=False)

@@ -17,7 +17,6 @@ side. The dataset must carry the label (``vla convert`` writes it).
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 import time
@@ -25,11 +24,12 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from _probe import probe_parser, run_split
 from rich.console import Console
 from rich.table import Table
 from torch import nn
 
-from vla.data.dataset import ChunkDataset, split_episodes
+from vla.data.dataset import ChunkDataset
 from vla.errors import VLAError
 from vla.keys import TARGET_XY
 from vla.policies.checkpoint import load_policy, read_meta
@@ -60,16 +60,10 @@ def fit_probe(x: torch.Tensor, y: torch.Tensor, steps: int, seed: int) -> nn.Mod
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--dataset", required=True, type=Path)
-    ap.add_argument("--checkpoint", required=True, action="append", type=Path)
+    ap = probe_parser(__doc__.splitlines()[0], val_episodes=20)
     ap.add_argument("--frames", type=int, default=8000, help="training frames the probe is fitted on")
-    ap.add_argument("--stride", type=int, default=5, help="every n-th validation frame is scored")
     ap.add_argument("--steps", type=int, default=3000, help="Adam steps of the probe")
-    ap.add_argument("--val-episodes", type=int, default=20, help="the training run's val_episodes")
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--threads", type=int, default=2)
-    ap.add_argument("--out", type=Path, help="write the results as JSON here")
     args = ap.parse_args(argv)
     torch.set_num_threads(args.threads)
     console = Console()
@@ -79,9 +73,7 @@ def main(argv: list[str] | None = None) -> int:
             raise VLAError(f"{args.dataset} has no {TARGET_XY} label: re-convert it with vla convert")
         rows_out = []
         for ckpt in args.checkpoint:
-            meta = read_meta(ckpt)
-            split_seed = int(meta.get("train", {}).get("seed", 0))
-            train_eps, val_eps = split_episodes(ds.num_episodes, args.val_episodes, split_seed)
+            train_eps, val_eps = run_split(ds.num_episodes, ckpt, args.val_episodes)
             rng = np.random.default_rng(args.seed)
             train_rows = np.sort(rng.choice(ds.frames_of(train_eps), size=args.frames, replace=False))
             val_rows = ds.frames_of(val_eps)[:: args.stride]
@@ -101,7 +93,7 @@ def main(argv: list[str] | None = None) -> int:
             rows_out.append(
                 {
                     "checkpoint": str(ckpt),
-                    "step": meta.get("step"),
+                    "step": read_meta(ckpt).get("step"),
                     "val_frames": len(val_rows),
                     "val_error_cm_mean": float(err.mean()),
                     "val_error_cm_median": float(err.median()),

@@ -28,10 +28,15 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def _load_script(name: str):
     """A module of ``scripts/`` (not a package), imported from its file."""
-    spec = importlib.util.spec_from_file_location(name, ROOT / "scripts" / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    scripts = str(ROOT / "scripts")
+    sys.path.insert(0, scripts)  # for the scripts' shared helpers (scripts/_probe.py)
+    try:
+        spec = importlib.util.spec_from_file_location(name, ROOT / "scripts" / f"{name}.py")
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        return module
+    finally:
+        sys.path.remove(scripts)
 
 
 VLA = str(ROOT / ".venv" / "bin" / "vla") if (ROOT / ".venv" / "bin" / "vla").exists() else "vla"
