@@ -6,6 +6,7 @@ from __future__ import annotations
 import importlib.util
 import json
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -187,6 +188,12 @@ def test_resume_follows_the_uninterrupted_run_exactly(dataset, tmp_path):
     meta = json.loads((raw_dir / "meta.json").read_text())
     assert meta["ema"] is False and meta["unaveraged_from"] == str(tmp_path / "full/checkpoints/000008")
     assert meta["step"] == 8 and not (raw_dir / "train_state.safetensors").exists()
+    bare = tmp_path / "bare" / "000008"  # an EMA checkpoint handed on without its train state
+    shutil.copytree(tmp_path / "full/checkpoints/000008", bare)
+    for name in ("train_state.safetensors", "train_state.json"):
+        (bare / name).unlink()
+    with pytest.raises(DataError, match="no train state with the raw weights"):
+        unaveraged_checkpoint(bare, tmp_path / "raw2")
 
 
 def test_resume_with_more_steps_trains_the_difference(dataset, tmp_path):

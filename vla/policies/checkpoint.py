@@ -347,13 +347,17 @@ def unaveraged_checkpoint(path: str | Path, checkpoints_dir: str | Path) -> Path
     meta = read_meta(d)
     state = load_train_state(d)
     raw = state.get("model") if isinstance(state, dict) else None
-    if not meta.get("ema") or raw is None:
+    if not meta.get("ema"):
         raise DataError(f"{d} was trained without EMA (ema=false): its weights are already the raw ones")
+    if raw is None:
+        raise DataError(f"{d} has no train state with the raw weights: use a checkpoint written by vla train")
     model = load_policy(d)
     try:
         model.load_state_dict(raw, strict=True)
     except RuntimeError as e:
-        raise DataError(f"{d}: the raw weights in its train state do not fit its config.yaml ({e})") from None
+        lines = str(e).strip().splitlines()
+        why = lines[1].strip() if len(lines) > 1 else lines[0]
+        raise DataError(f"{d}: the raw weights in its train state do not fit config.yaml ({why})") from None
     own = _own_meta(model, int(meta["step"]))
     extra = {k: v for k, v in meta.items() if k not in own}
     extra.update(ema=False, unaveraged_from=str(d))
