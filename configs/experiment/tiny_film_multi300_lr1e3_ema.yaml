@@ -29,7 +29,8 @@
 # Why: scripts/probe_action_error.py (held-out frames, radians): mean joint error 0.0312 against 0.0218
 # (holding the current state: 0.0285), waist 0.117 against 0.059 rad, (chunk step, joint) slots more than
 # twice as wrong as holding still 41 against 26 of 230; the unaveraged weights 0.0313: the learning rate
-# did it, not the averaging.
+# did it, not the averaging. In closed loop the unaveraged weights (ensemble m=0.1) score 6/500 (CI 0.6-2.6%;
+# cup 3, box 3; no_grasp 369, knocked_over 112), as the averaged ones' 9/500.
 #   .venv/bin/python scripts/probe_action_error.py --dataset data/experiments/tiny_aux_multi300/lerobot
 #     --val-episodes 50 --checkpoint data/experiments/tiny_film_multi300_2core/tiny_tokens_film/checkpoints/018000
 #     --checkpoint data/experiments/tiny_film_multi300_lr1e3_ema/tiny_tokens_film/checkpoints/018000
