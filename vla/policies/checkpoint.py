@@ -280,13 +280,19 @@ def load_policy(path: str | Path, device: str | torch.device = "cpu") -> VLAPoli
         state = load_file(str(weights), device="cpu")
     except (SafetensorError, OSError, ValueError, RuntimeError) as e:
         raise DataError(f"checkpoint file {weights} is corrupt ({type(e).__name__}: {str(e)[:80]})") from None
+    _load_weights(model, state, f"checkpoint file {weights} does not fit its config.yaml")
+    return model.to(device).eval()
+
+
+def _load_weights(model: VLAPolicy, state: dict[str, Tensor], what: str) -> None:
+    """``model.load_state_dict(state, strict=True)``; a mismatch is a one-line :class:`DataError`, ``what``
+    followed by the first line of torch's explanation."""
     try:
         model.load_state_dict(state, strict=True)
     except RuntimeError as e:
         lines = str(e).strip().splitlines()
         why = lines[1].strip() if len(lines) > 1 else lines[0]
-        raise DataError(f"checkpoint file {weights} does not fit its config.yaml ({why})") from None
-    return model.to(device).eval()
+        raise DataError(f"{what} ({why})") from None
 
 
 def average_checkpoints(
@@ -352,12 +358,7 @@ def unaveraged_checkpoint(path: str | Path, checkpoints_dir: str | Path) -> Path
     if raw is None:
         raise DataError(f"{d} has no train state with the raw weights: use a checkpoint written by vla train")
     model = load_policy(d)
-    try:
-        model.load_state_dict(raw, strict=True)
-    except RuntimeError as e:
-        lines = str(e).strip().splitlines()
-        why = lines[1].strip() if len(lines) > 1 else lines[0]
-        raise DataError(f"{d}: the raw weights in its train state do not fit config.yaml ({why})") from None
+    _load_weights(model, raw, f"{d}: the raw weights in its train state do not fit its config.yaml")
     own = _own_meta(model, int(meta["step"]))
     extra = {k: v for k, v in meta.items() if k not in own}
     extra.update(ema=False, unaveraged_from=str(d))
