@@ -22,10 +22,9 @@ def probe_parser(description: str, val_episodes: int) -> argparse.ArgumentParser
     return ap
 
 
-def run_split(num_episodes: int, checkpoint: Path, val_episodes: int) -> tuple[np.ndarray, np.ndarray]:
-    """(train, validation) episode indices as the checkpoint's training run split them (its ``seed``)."""
+def run_split(num_episodes: int, meta: dict, val_episodes: int) -> tuple[np.ndarray, np.ndarray]:
+    """(train, validation) episode indices as a checkpoint's training run split them (the ``train.seed``
+    of its ``meta``, ``vla.policies.read_meta``)."""
     from vla.data.dataset import split_episodes
-    from vla.policies.checkpoint import read_meta
 
-    seed = int(read_meta(checkpoint).get("train", {}).get("seed", 0))
-    return split_episodes(num_episodes, val_episodes, seed)
+    return split_episodes(num_episodes, val_episodes, int(meta.get("train", {}).get("seed", 0)))

@@ -30,7 +30,7 @@ from rich.table import Table
 
 from vla.data.dataset import ChunkDataset
 from vla.errors import VLAError
-from vla.policies.checkpoint import load_policy
+from vla.policies.checkpoint import load_policy, read_meta
 from vla.sim.robots import (
     LEFT_ARM_JOINTS,
     LEFT_HAND_JOINTS,
@@ -46,12 +46,6 @@ GROUPS = {
     "right hand": RIGHT_HAND_JOINTS,
     "left arm + hand": LEFT_ARM_JOINTS + LEFT_HAND_JOINTS,
 }
-
-
-@torch.no_grad()
-def chunk_errors(policy, ds: ChunkDataset, rows: np.ndarray, batch: int = 128) -> torch.Tensor:
-    """(valid chunk steps, 31) absolute errors in radians over ``rows``."""
-    return slot_errors(policy, ds, rows, batch)[0]
 
 
 @torch.no_grad()
@@ -90,7 +84,7 @@ def main(argv: list[str] | None = None) -> int:
         ds = ChunkDataset(args.dataset, progress=False)
         results = []
         for ckpt in args.checkpoint:
-            _, val_eps = run_split(ds.num_episodes, ckpt, args.val_episodes)
+            _, val_eps = run_split(ds.num_episodes, read_meta(ckpt), args.val_episodes)
             policy = load_policy(ckpt, device="cpu")
             if policy.chunk_size != ds.chunk_size:
                 ds = ChunkDataset(args.dataset, chunk_size=policy.chunk_size, progress=False)

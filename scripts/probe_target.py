@@ -73,7 +73,8 @@ def main(argv: list[str] | None = None) -> int:
             raise VLAError(f"{args.dataset} has no {TARGET_XY} label: re-convert it with vla convert")
         rows_out = []
         for ckpt in args.checkpoint:
-            train_eps, val_eps = run_split(ds.num_episodes, ckpt, args.val_episodes)
+            meta = read_meta(ckpt)
+            train_eps, val_eps = run_split(ds.num_episodes, meta, args.val_episodes)
             rng = np.random.default_rng(args.seed)
             train_rows = np.sort(rng.choice(ds.frames_of(train_eps), size=args.frames, replace=False))
             val_rows = ds.frames_of(val_eps)[:: args.stride]
@@ -93,7 +94,7 @@ def main(argv: list[str] | None = None) -> int:
             rows_out.append(
                 {
                     "checkpoint": str(ckpt),
-                    "step": read_meta(ckpt).get("step"),
+                    "step": meta.get("step"),
                     "val_frames": len(val_rows),
                     "val_error_cm_mean": float(err.mean()),
                     "val_error_cm_median": float(err.median()),

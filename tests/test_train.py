@@ -139,7 +139,7 @@ def test_each_policy_overfits_two_episodes(dataset, tmp_path, policy):
     assert float(err) < max_err, (policy, float(err))
     # scripts/probe_action_error.py measures the same error, per joint, on the run's held-out episode
     probe = _load_script("probe_action_error")
-    per_step = probe.chunk_errors(model, ds, ds.frames_of(train_eps), batch=7)
+    per_step, per_step_hold, _, _ = probe.slot_errors(model, ds, ds.frames_of(train_eps), batch=7)
     assert per_step.shape[1] == 31 and abs(float(per_step.mean()) - float(err)) < 1e-5
     out = tmp_path / f"{policy}_probe.json"
     argv = ["--dataset", str(dataset), "--checkpoint", str(tmp_path / policy), "--val-episodes", "1"]
@@ -150,11 +150,7 @@ def test_each_policy_overfits_two_episodes(dataset, tmp_path, policy):
     assert np.asarray(row["slot_rad"]).shape == np.asarray(row["hold_slot_rad"]).shape == (K, 31)
     # the baseline that holds the current state: its error is the demonstrated motion, and it is not 0
     held = (batch["observation.state"][:, None, :] - batch["action"]).abs()[~batch["action_is_pad"]]
-    assert (
-        row["hold_mean_rad"] > 0
-        and abs(float(probe.slot_errors(model, ds, ds.frames_of(train_eps))[1].mean()) - float(held.mean()))
-        < 1e-5
-    )
+    assert row["hold_mean_rad"] > 0 and abs(float(per_step_hold.mean()) - float(held.mean())) < 1e-5
     assert 0 <= row["slots_worse_than_2x_hold"] <= row["moving_slots"] <= K * 31
     assert probe.main([*argv, "--out", str(out)]) == 2  # an existing output is kept
 

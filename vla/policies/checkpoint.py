@@ -351,18 +351,17 @@ def unaveraged_checkpoint(path: str | Path, checkpoints_dir: str | Path) -> Path
     refused with a one-line :class:`DataError`."""
     d = resolve_checkpoint_dir(path)
     meta = read_meta(d)
+    if not meta.get("ema"):  # refused before the train state (optimizer moments included) is read
+        raise DataError(f"{d} was trained without EMA (ema=false): its weights are already the raw ones")
     state = load_train_state(d)
     raw = state.get("model") if isinstance(state, dict) else None
-    if not meta.get("ema"):
-        raise DataError(f"{d} was trained without EMA (ema=false): its weights are already the raw ones")
     if raw is None:
         raise DataError(f"{d} has no train state with the raw weights: use a checkpoint written by vla train")
     model = load_policy(d)
     _load_weights(model, raw, f"{d}: the raw weights in its train state do not fit its config.yaml")
-    own = _own_meta(model, int(meta["step"]))
-    extra = {k: v for k, v in meta.items() if k not in own}
-    extra.update(ema=False, unaveraged_from=str(d))
     step = int(meta["step"])
+    extra = {k: v for k, v in meta.items() if k not in _own_meta(model, step)}
+    extra.update(ema=False, unaveraged_from=str(d))
     return save_checkpoint(checkpoints_dir, model, step=step, extra_meta=extra, update_last=False)
 
 
