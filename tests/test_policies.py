@@ -57,14 +57,17 @@ CONFIGS = {
     "token": dict(name="token", **SMALL),
     "tiny": dict(name="tiny", **TINY),
     "tiny_tokens": dict(name="tiny", head="tokens", **TINY),
+    "tiny_tokens_delta": dict(name="tiny", head="tokens", action_frame="delta", **TINY),
 }
+TOKEN_HEADS = ("token", "tiny_tokens", "tiny_tokens_delta")
 FEATURES = PolicyFeatures(cameras=("head", "wrist"), image_size=(H, H))
 
 
 def synthetic_episodes(T: int = 20, seed: int = 0):
     """Two episodes: a random-walk joint trajectory each, a square moving across the image, two tasks.
 
-    Returns (batch of all T chunks of both episodes with the pad mask past each episode's end, normalization).
+    Returns (batch of all T chunks of both episodes with the pad mask past each episode's end, normalization
+    with the chunks' delta bounds).
     """
     rng = np.random.default_rng(seed)
     imgs, states, acts, pads, tasks = [], [], [], [], []
@@ -98,7 +101,8 @@ def synthetic_episodes(T: int = 20, seed: int = 0):
             "q99": np.quantile(a, 0.99, 0).tolist(),
         },
     }
-    return batch, Normalization.from_stats(stats)
+    norm = Normalization.from_stats(stats)
+    return batch, norm.with_chunk_deltas(s, batch[ACTION].numpy(), ~batch["action_is_pad"].numpy())
 
 
 @pytest.fixture(scope="module")
@@ -192,6 +196,71 @@ def test_normalization_from_lerobot_stats_and_json_round_trip(tmp_path: Path):
 
 
 # --------------------------------------------------------------------------- construction + overfitting
+def test_delta_actions_are_the_chunk_relative_to_the_observed_state(data, tmp_path: Path):
+    """``action_frame=delta``: bounds per (chunk step, DOF) over the valid steps only; holding still is
+    ``a = s``; targets and predictions convert through the batch's state; bad inputs are named."""
+    batch, norm = data
+    s, a, valid = batch[OBS_STATE].numpy(), batch[ACTION].numpy(), ~batch["action_is_pad"].numpy()
+    delta = a - s[:, None, :]
+    assert norm.delta_low.shape == (K, 31)
+    low = np.where(valid[..., None], delta, np.inf).min(0)
+    high = np.where(valid[..., None], delta, -np.inf).max(0)
+    np.testing.assert_allclose(norm.delta_low, low, atol=1e-6)  # every range here exceeds range_floor
+    np.testing.assert_allclose(norm.delta_high, high, atol=1e-6)
+    assert not np.allclose(norm.delta_low, delta.min(0))  # padded steps (past the end) are not data
+    width = norm.delta_high - norm.delta_low
+    assert width[0].mean() < 0.7 * width[-1].mean()  # one step ahead moves less than five
+    back = Normalization.from_json(norm.to_json())
+    assert np.array_equal(back.delta_low, norm.delta_low) and np.array_equal(back.delta_high, norm.delta_high)
+    q = Normalization.from_stats(
+        {OBS_STATE: {"mean": [0.0] * 31, "std": [1.0] * 31}, ACTION: {"q01": [-1.0] * 31, "q99": [1.0] * 31}},
+        action_norm="quantile",
+    ).with_chunk_deltas(s, a, valid)
+    assert np.all(q.delta_low >= norm.delta_low) and np.any(q.delta_low > norm.delta_low + 1e-6)
+
+    m = build("tiny_tokens_delta", norm)
+    target, mask = m.batch_targets(batch)
+    state = batch[OBS_STATE]
+    torch.testing.assert_close(
+        m.unnormalize_action(target, state)[mask], batch[ACTION][mask], atol=1e-5, rtol=0
+    )
+    hold = state.unsqueeze(1).expand(-1, K, -1)
+    centre = (-norm.delta_low) / (norm.delta_high - norm.delta_low) * 2 - 1  # where delta = 0 maps
+    torch.testing.assert_close(m.normalize_action(hold, state)[0], torch.from_numpy(centre).clamp(-1, 1))
+    tokens = m.token_logits(batch).argmax(-1)
+    torch.testing.assert_close(m.predict_chunk(batch), m.tokens_to_actions(tokens, state))
+    dl, dh = torch.from_numpy(norm.delta_low), torch.from_numpy(norm.delta_high)
+    by_hand = state.unsqueeze(1) + (undiscretize(tokens, m.n_bins) + 1) / 2 * (dh - dl) + dl
+    low, high = torch.from_numpy(norm.action_low), torch.from_numpy(norm.action_high)
+    torch.testing.assert_close(m.predict_chunk(batch), torch.minimum(torch.maximum(by_hand, low), high))
+    with pytest.raises(DataError, match="action_frame=delta needs the batch's 'observation.state'"):
+        m.tokens_to_actions(tokens)
+    with pytest.raises(DataError, match=r"'observation.state' has shape \(3, 31\)"):
+        m.normalize_action(batch[ACTION], state[:3])
+    with pytest.raises(DataError, match="no delta bounds: train the policy with vla train"):
+        make_policy(CONFIGS["tiny_tokens_delta"], Normalization.from_json(json.dumps(
+            {k: v for k, v in json.loads(norm.to_json()).items() if not k.startswith("delta")}
+        )), FEATURES)  # fmt: skip
+    with pytest.raises(DataError, match=r"delta bounds are \(5, 31\) but the policy needs \(chunk_size=4"):
+        make_policy(dict(CONFIGS["tiny_tokens_delta"], chunk_size=4), norm, FEATURES)
+    with pytest.raises(DataError, match="need the state to hold the 31 commanded joints"):
+        st = {
+            OBS_STATE: {"mean": [0.0] * 12, "std": [1.0] * 12},
+            ACTION: {"min": [-1.0] * 31, "max": [1.0] * 31},
+        }
+        Normalization.from_stats(st).with_chunk_deltas(
+            np.zeros((2, 31)), np.zeros((2, K, 31)), np.ones((2, K), bool)
+        )
+    with pytest.raises(DataError, match="delta_low and delta_high come together"):
+        Normalization(
+            norm.state_mean, norm.state_std, norm.action_low, norm.action_high, delta_low=norm.delta_low
+        )
+    with pytest.raises(
+        ConfigError, match=r"policy.action_frame=.relative. is invalid: expected absolute \| delta"
+    ):
+        make_policy(dict(CONFIGS["tiny"], action_frame="relative"), norm, FEATURES)
+
+
 @pytest.mark.parametrize("name", list(CONFIGS))
 def test_forward_shapes_and_predict_within_bounds(name, data):
     batch, norm = data
@@ -206,7 +275,7 @@ def test_forward_shapes_and_predict_within_bounds(name, data):
     assert pred.shape == (len(batch[TASK]), K, 31) and pred.dtype == torch.float32
     low, high = torch.from_numpy(norm.action_low), torch.from_numpy(norm.action_high)
     assert torch.all(pred >= low - 1e-5) and torch.all(pred <= high + 1e-5)
-    assert m.has_token_head == (name in ("token", "tiny_tokens"))
+    assert m.has_token_head == (name in TOKEN_HEADS)
 
 
 # (policy, optimizer steps, loss threshold, prediction error threshold in radians)
@@ -215,6 +284,7 @@ OVERFIT = [
     ("token", 150, 0.5, 0.01),
     ("tiny", 200, 0.06, 0.02),
     ("tiny_tokens", 150, 0.5, 0.01),
+    ("tiny_tokens_delta", 150, 0.5, 0.01),
 ]
 
 
@@ -344,7 +414,7 @@ def test_aux_language_lets_one_policy_locate_the_object_the_instruction_names(da
 
 
 # --------------------------------------------------------------------------- checkpoints
-@pytest.mark.parametrize("name", ["act", "tiny_tokens"])
+@pytest.mark.parametrize("name", ["act", "tiny_tokens", "tiny_tokens_delta"])
 def test_checkpoint_round_trip_identical_predictions(tmp_path: Path, name, data, monkeypatch):
     batch, norm = data
     m = build(name, norm)
@@ -517,10 +587,12 @@ def test_sampled_tokens_follow_the_tempered_softmax_and_never_draw_an_impossible
     assert torch.equal(again, sample_tokens(logits.expand(100, 5), 1.0, torch.Generator().manual_seed(1))[0])
 
 
-@pytest.mark.parametrize("name", ["token", "tiny_tokens"])
+@pytest.mark.parametrize("name", TOKEN_HEADS)
 def test_sample_and_log_probs_consistent(name, data):
     batch, norm = data
     m = build(name, norm).eval()
+    state = batch[OBS_STATE]
+    low, high = torch.from_numpy(norm.action_low), torch.from_numpy(norm.action_high)
     for temp in (0.0, 0.7, 1.0):
         actions, tokens, logp = m.sample(batch, temp, torch.Generator().manual_seed(0))
         assert tokens.dtype == torch.long and tokens.shape == (len(batch[TASK]), K, 31)
@@ -528,10 +600,14 @@ def test_sample_and_log_probs_consistent(name, data):
         lp = m.log_probs(batch, tokens, temperature=temp)
         assert lp.requires_grad
         torch.testing.assert_close(lp.detach(), logp, rtol=1e-5, atol=1e-5)
-        torch.testing.assert_close(actions, m.tokens_to_actions(tokens))
-        assert torch.equal(m.actions_to_tokens(actions), tokens)  # bin centres map back to their bins
+        torch.testing.assert_close(actions, m.tokens_to_actions(tokens, state))
+        # bin centres map back to their bins (delta actions: unless state + delta left the action bounds)
+        inside = (actions > low) & (actions < high)
+        assert inside.float().mean() > 0.5
+        assert torch.equal(m.actions_to_tokens(actions, state)[inside], tokens[inside])
     greedy = m.sample(batch, 0.0)[1]
-    assert torch.equal(greedy, m.actions_to_tokens(m.predict_chunk(batch)))
+    inside = (m.predict_chunk(batch) > low) & (m.predict_chunk(batch) < high)
+    assert torch.equal(greedy[inside], m.actions_to_tokens(m.predict_chunk(batch), state)[inside])
     s1 = m.sample(batch, 1.0, torch.Generator().manual_seed(3))[1]
     s2 = m.sample(batch, 1.0, torch.Generator().manual_seed(3))[1]
     s3 = m.sample(batch, 1.0, torch.Generator().manual_seed(4))[1]

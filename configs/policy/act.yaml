@@ -4,6 +4,7 @@ name: act
 chunk_size: 10
 cameras: [head, wrist]
 action_norm: minmax        # minmax | quantile (q01/q99)
+action_frame: absolute     # absolute | delta (chunk relative to the observed joint positions)
 language: hash             # hash | minilm | clip
 language_model: openai/clip-vit-base-patch32
 hash_buckets: 4096

@@ -4,6 +4,7 @@ name: token
 chunk_size: 10
 cameras: [head, wrist]
 action_norm: minmax
+action_frame: absolute     # absolute | delta (chunk relative to the observed joint positions)
 language: hash
 language_model: openai/clip-vit-base-patch32
 hash_buckets: 4096

@@ -121,7 +121,8 @@ class VLAPolicy(nn.Module):
     """Base of the learned policies (``act``, ``token``, ``tiny``).
 
     Holds the typed ``config``, the ``normalization`` (also as buffers ``state_mean``, ``state_std``,
-    ``action_low``, ``action_high``, radians) and the ``features``. Subclasses implement
+    ``action_low``, ``action_high``, radians, and with ``action_frame=delta`` ``delta_low``,
+    ``delta_high`` (k, action_dim)) and the ``features``. Subclasses implement
     ``forward(batch) -> {"loss": scalar, ...logged detached scalars}`` and ``_predict_normalized(batch)
     -> (B, k, action_dim)`` normalized actions in [-1, 1].
     """
@@ -156,22 +157,62 @@ class VLAPolicy(nn.Module):
         self.register_buffer("state_std", torch.from_numpy(normalization.state_std.copy()))
         self.register_buffer("action_low", torch.from_numpy(normalization.action_low.copy()))
         self.register_buffer("action_high", torch.from_numpy(normalization.action_high.copy()))
+        self.delta_actions = config.action_frame == "delta"
+        if self.delta_actions:
+            if normalization.delta_low is None:
+                raise DataError(
+                    "policy.action_frame=delta but the normalization has no delta bounds: train the policy "
+                    "with vla train, which computes them from the training chunks"
+                )
+            if normalization.delta_low.shape != (config.chunk_size, features.action_dim):
+                raise DataError(
+                    f"normalization delta bounds are {normalization.delta_low.shape} but the policy needs "
+                    f"(chunk_size={config.chunk_size}, {features.action_dim})"
+                )
+            if features.state_dim != features.action_dim:
+                raise DataError(
+                    f"policy.action_frame=delta needs state_dim == action_dim (the state holds the "
+                    f"commanded joints), got {features.state_dim}/{features.action_dim}: use absolute"
+                )
+            self.register_buffer("delta_low", torch.from_numpy(normalization.delta_low.copy()))
+            self.register_buffer("delta_high", torch.from_numpy(normalization.delta_high.copy()))
 
     # ---- normalization (torch, inside the model) ----
     def normalize_state(self, state: Tensor) -> Tensor:
         """Radians (B, state_dim) -> normalized."""
         return (state.float() - self.state_mean) / self.state_std
 
-    def normalize_action(self, action: Tensor) -> Tensor:
-        """Radians (..., action_dim) -> [-1, 1] (clamped)."""
-        a = (action.float() - self.action_low) / (self.action_high - self.action_low)
+    def _reference(self, state: Tensor | None, chunk: Tensor) -> Tensor:
+        """The observed joint positions (B, 1, action_dim) that delta actions are relative to."""
+        if state is None:
+            raise DataError(f"policy.action_frame=delta needs the batch's '{OBS_STATE}' (radians)")
+        if state.dim() != 2 or state.shape[1] != self.action_dim or chunk.shape[:1] != state.shape[:1]:
+            raise DataError(
+                f"'{OBS_STATE}' has shape {tuple(state.shape)}: "
+                f"expected ({chunk.shape[0]}, {self.action_dim})"
+            )
+        return state.float().unsqueeze(1)
+
+    def normalize_action(self, action: Tensor, state: Tensor | None = None) -> Tensor:
+        """Radians -> [-1, 1] (clamped): ``action`` (..., action_dim) absolute; with ``action_frame=delta``
+        a chunk (B, k, action_dim), taken relative to ``state`` (B, state_dim) radians."""
+        if self.delta_actions:
+            a = (action.float() - self._reference(state, action) - self.delta_low) / (
+                self.delta_high - self.delta_low
+            )
+        else:
+            a = (action.float() - self.action_low) / (self.action_high - self.action_low)
         return (a * 2.0 - 1.0).clamp(-1.0, 1.0)
 
-    def unnormalize_action(self, action_norm: Tensor) -> Tensor:
-        """[-1, 1] (clamped) -> radians."""
-        return (action_norm.float().clamp(-1.0, 1.0) + 1.0) * 0.5 * (
-            self.action_high - self.action_low
-        ) + self.action_low
+    def unnormalize_action(self, action_norm: Tensor, state: Tensor | None = None) -> Tensor:
+        """[-1, 1] (clamped) -> absolute radians; with ``action_frame=delta`` a chunk (B, k, action_dim)
+        added to ``state`` (B, state_dim) radians and clamped to the action bounds."""
+        n = (action_norm.float().clamp(-1.0, 1.0) + 1.0) * 0.5
+        if not self.delta_actions:
+            return n * (self.action_high - self.action_low) + self.action_low
+        delta = n * (self.delta_high - self.delta_low) + self.delta_low
+        action = self._reference(state, action_norm) + delta
+        return torch.minimum(torch.maximum(action, self.action_low), self.action_high)
 
     # ---- batch access ----
     def batch_images(self, batch: Mapping[str, Any]) -> list[Tensor]:
@@ -251,7 +292,7 @@ class VLAPolicy(nn.Module):
             if pad is None
             else ~pad.bool()
         )
-        return self.normalize_action(action), valid
+        return self.normalize_action(action, batch.get(OBS_STATE)), valid
 
     # ---- public API ----
     def forward(self, batch: Mapping[str, Any]) -> dict[str, Tensor]:  # pragma: no cover - abstract
@@ -270,7 +311,7 @@ class VLAPolicy(nn.Module):
         if was_training:
             self.eval()
         try:
-            return self.unnormalize_action(self._predict_normalized(batch_obs))
+            return self.unnormalize_action(self._predict_normalized(batch_obs), batch_obs.get(OBS_STATE))
         finally:
             if was_training:
                 self.train()
@@ -306,17 +347,19 @@ class TokenHeadMixin:
     def token_logits(self, batch_obs: Mapping[str, Any]) -> Tensor:  # pragma: no cover - abstract
         raise NotImplementedError
 
-    def tokens_to_actions(self, tokens: Tensor) -> Tensor:
-        """Tokens (B, k, A) -> bin-centre actions in raw radians."""
+    def tokens_to_actions(self, tokens: Tensor, state: Tensor | None = None) -> Tensor:
+        """Tokens (B, k, A) -> bin-centre actions in raw radians (``state`` (B, A) radians: the observed
+        joint positions, needed with ``action_frame=delta``)."""
         from vla.policies.tokens import undiscretize
 
-        return self.unnormalize_action(undiscretize(tokens, self.n_bins))  # type: ignore[attr-defined]
+        return self.unnormalize_action(undiscretize(tokens, self.n_bins), state)  # type: ignore[attr-defined]
 
-    def actions_to_tokens(self, actions: Tensor) -> Tensor:
-        """Raw radians (..., A) -> tokens (clamped to the action bounds first)."""
+    def actions_to_tokens(self, actions: Tensor, state: Tensor | None = None) -> Tensor:
+        """Raw radians (B, k, A) -> tokens (clamped to the bounds first; ``state`` as for
+        :meth:`tokens_to_actions`)."""
         from vla.policies.tokens import discretize
 
-        return discretize(self.normalize_action(actions), self.n_bins)  # type: ignore[attr-defined]
+        return discretize(self.normalize_action(actions, state), self.n_bins)  # type: ignore[attr-defined]
 
     @torch.no_grad()
     def sample(
@@ -337,7 +380,7 @@ class TokenHeadMixin:
         finally:
             if was_training:
                 module.train()
-        return self.tokens_to_actions(tokens), tokens, logp
+        return self.tokens_to_actions(tokens, batch_obs.get(OBS_STATE)), tokens, logp
 
     def log_probs(self, batch_obs: Mapping[str, Any], tokens: Tensor, temperature: float = 1.0) -> Tensor:
         """Differentiable log-probs (B, k, A) of ``tokens`` under the current weights and softmax(logits / T).

@@ -14,6 +14,7 @@ from typing import Any, ClassVar
 from vla.errors import ConfigError
 
 ACTION_NORMS = ("minmax", "quantile")
+ACTION_FRAMES = ("absolute", "delta")
 LANGUAGE_ENCODERS = ("hash", "minilm", "clip")
 BACKBONES = ("small_cnn", "resnet18")
 ACTIVATIONS = ("relu", "gelu")
@@ -62,6 +63,11 @@ class PolicyConfig:
     cameras: camera names used (keys ``observation.images.<name>``), a subset of the dataset's.
     action_norm: how action bounds come from the dataset statistics: ``minmax`` (min/max) or ``quantile``
         (q01/q99); actions are mapped to [-1, 1] by those bounds and clamped.
+    action_frame: what the head predicts: ``absolute`` joint targets, or ``delta``, each chunk step's target
+        relative to the observed joint positions (``a_k - s``, radians, bounds per chunk step and DOF from
+        the training chunks: :meth:`vla.policies.normalize.Normalization.with_chunk_deltas`). With
+        ``delta`` holding still is the centre of every bin range, and a token's meaning does not depend on
+        where the arm is. ``predict_chunk`` returns absolute targets either way.
     language: instruction encoder ``hash`` (learned hashed word/bigram embedding), ``minilm`` (frozen
         all-MiniLM-L6-v2, 384-d) or ``clip`` (frozen CLIP text tower, weights must be present locally).
     language_model: the CLIP model name/path for ``language=clip`` (ignored otherwise).
@@ -77,6 +83,7 @@ class PolicyConfig:
     chunk_size: int = 10
     cameras: tuple[str, ...] = ("head", "wrist")
     action_norm: str = "minmax"
+    action_frame: str = "absolute"
     language: str = "hash"
     language_model: str = "openai/clip-vit-base-patch32"
     hash_buckets: int = 4096
@@ -88,6 +95,9 @@ class PolicyConfig:
         _check(len(set(self.cameras)) == len(self.cameras), "cameras", self.cameras, "distinct camera names")
         _positive_int(self, "chunk_size", "hash_buckets")
         _check(self.action_norm in ACTION_NORMS, "action_norm", self.action_norm, " | ".join(ACTION_NORMS))
+        _check(
+            self.action_frame in ACTION_FRAMES, "action_frame", self.action_frame, " | ".join(ACTION_FRAMES)
+        )
         _check(self.language in LANGUAGE_ENCODERS, "language", self.language, " | ".join(LANGUAGE_ENCODERS))
         _check(isinstance(self.language_model, str), "language_model", self.language_model, "a string")
         _check(

@@ -10,10 +10,16 @@ evaluation uses exactly the training normalization.
 - Actions (radians) -> ``2 (a - low) / (high - low) - 1`` clamped to [-1, 1]; ``low``/``high`` are
   ``min``/``max`` (``action_norm=minmax``) or ``q01``/``q99`` (``quantile``); a range narrower than
   ``range_floor`` (radians) is widened symmetrically to it.
+- Delta actions (``policy.action_frame=delta``): the chunk relative to the observed joint positions,
+  ``a_k - s`` (radians), mapped to [-1, 1] by bounds of their own per chunk step and DOF,
+  ``delta_low``/``delta_high`` (k, action_dim), taken from the training frames' chunks by
+  :meth:`Normalization.with_chunk_deltas` (the same ``minmax``/``quantile`` rule and ``range_floor``). The
+  dataset statistics cannot give them: they depend on the chunk size.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from dataclasses import dataclass
@@ -43,6 +49,12 @@ def _vector(stats: dict, feature: str, key: str, source: str) -> np.ndarray:
     return arr
 
 
+def _finite_list(v: Any) -> bool:
+    return isinstance(v, list) and all(
+        isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in v
+    )
+
+
 @dataclass
 class Normalization:
     """Per-DOF statistics (all radians, float32 vectors of length state_dim / action_dim)."""
@@ -55,8 +67,22 @@ class Normalization:
     target_mean: np.ndarray | None = None
     """Mean and std (metres, world frame x, y) of the dataset's ``aux.target_xy`` label; None without one."""
     target_std: np.ndarray | None = None
+    delta_low: np.ndarray | None = None
+    """Bounds (radians, (k, action_dim)) of ``a_k - s``, chunk step k after the observed state s; None
+    unless the policy predicts delta actions (:meth:`with_chunk_deltas`)."""
+    delta_high: np.ndarray | None = None
 
     def __post_init__(self) -> None:
+        if (self.delta_low is None) != (self.delta_high is None):
+            raise DataError("normalization: delta_low and delta_high come together (or neither)")
+        if self.delta_low is not None:
+            for name in ("delta_low", "delta_high"):
+                arr = np.asarray(getattr(self, name), dtype=np.float32)
+                if arr.ndim != 2 or arr.size == 0 or not np.all(np.isfinite(arr)):
+                    raise DataError(f"normalization.{name} must be a finite (chunk_size, action_dim) table")
+                setattr(self, name, arr)
+            if self.delta_low.shape != self.delta_high.shape or np.any(self.delta_high <= self.delta_low):
+                raise DataError("normalization: delta_low/delta_high must have one shape and high > low")
         names = ["state_mean", "state_std", "action_low", "action_high"]
         if (self.target_mean is None) != (self.target_std is None):
             raise DataError("normalization: target_mean and target_std come together (or neither)")
@@ -82,6 +108,11 @@ class Normalization:
             )
         if np.any(self.state_std <= 0) or np.any(self.action_high <= self.action_low):
             raise DataError("normalization: state_std must be > 0 and action_high > action_low")
+        if self.delta_low is not None and self.delta_low.shape[1] != self.action_dim:
+            raise DataError(
+                f"normalization: delta bounds have {self.delta_low.shape[1]} DOFs but the actions "
+                f"{self.action_dim}"
+            )
 
     @property
     def state_dim(self) -> int:
@@ -119,6 +150,49 @@ class Normalization:
             target_std = np.maximum(_vector(stats, TARGET_XY, "std", source), TARGET_STD_FLOOR)
         return cls(mean, std, centre - half, centre + half, action_norm, target_mean, target_std)
 
+    def with_chunk_deltas(
+        self, states: np.ndarray, chunks: np.ndarray, valid: np.ndarray, range_floor: float = 1e-2
+    ) -> Normalization:
+        """A copy with ``delta_low``/``delta_high`` from training chunks, by this ``action_norm``.
+
+        states: (N, action_dim) observed joint positions, radians; chunks: (N, k, action_dim) the action
+        chunks that follow them, radians; valid: (N, k) bool, False for steps past the episode's end
+        (ignored). ``minmax`` takes each (step, DOF)'s min/max, ``quantile`` its q01/q99; a range
+        narrower than ``range_floor`` radians is widened symmetrically to it.
+        """
+        states = np.asarray(states, np.float32)
+        chunks = np.asarray(chunks, np.float32)
+        valid = np.asarray(valid, bool)
+        if (
+            chunks.ndim != 3
+            or states.shape != (chunks.shape[0], chunks.shape[2])
+            or valid.shape != chunks.shape[:2]
+        ):
+            raise DataError(
+                f"delta bounds: states {states.shape}, chunks {chunks.shape} and valid {valid.shape} "
+                "do not match as (N, A), (N, k, A) and (N, k)"
+            )
+        if self.state_dim != self.action_dim:
+            raise DataError(
+                f"delta actions need the state to hold the {self.action_dim} commanded joints in action "
+                f"order, but state_dim is {self.state_dim}: use policy.action_frame=absolute"
+            )
+        if chunks.shape[2] != self.action_dim:
+            raise DataError(
+                f"delta bounds: chunks have {chunks.shape[2]} DOFs, the actions {self.action_dim}"
+            )
+        if not valid.any(axis=0).all():
+            raise DataError("delta bounds: some chunk step has no valid frame (episodes shorter than k?)")
+        delta = chunks - states[:, None, :]
+        delta[~valid] = np.nan  # padded steps repeat the last action: not part of the data
+        if self.action_norm == "minmax":
+            low, high = np.nanmin(delta, axis=0), np.nanmax(delta, axis=0)
+        else:
+            low, high = np.nanquantile(delta, [0.01, 0.99], axis=0)
+        centre = 0.5 * (low + high)
+        half = 0.5 * np.maximum(high - low, range_floor)
+        return dataclasses.replace(self, delta_low=centre - half, delta_high=centre + half)
+
     @classmethod
     def from_stats_file(cls, path: str | Path, **kwargs: Any) -> Normalization:
         """Read a LeRobot ``meta/stats.json`` file; see :meth:`from_stats` for the keyword arguments."""
@@ -149,6 +223,8 @@ class Normalization:
         }
         if self.target_mean is not None:
             d["target_mean"], d["target_std"] = self.target_mean.tolist(), self.target_std.tolist()
+        if self.delta_low is not None:
+            d["delta_low"], d["delta_high"] = self.delta_low.tolist(), self.delta_high.tolist()
         return d
 
     def to_json(self) -> str:
@@ -160,14 +236,17 @@ class Normalization:
         try:
             vals = {k: d[k] for k in ("state_mean", "state_std", "action_low", "action_high")}
             vals.update({k: d[k] for k in ("target_mean", "target_std") if k in d})
+            tables = {k: d[k] for k in ("delta_low", "delta_high") if k in d}
             action_norm = str(d.get("action_norm", "minmax"))
         except (KeyError, TypeError) as e:
             raise DataError(f"{source} lacks {e}: the checkpoint is incomplete, re-save it") from None
         for k, v in vals.items():
-            if not isinstance(v, list) or not all(
-                isinstance(x, (int, float)) and math.isfinite(x) for x in v
-            ):
+            if not _finite_list(v):
                 raise DataError(f"{source}: '{k}' is not a list of finite numbers")
+        for k, v in tables.items():
+            if not (isinstance(v, list) and v and all(_finite_list(row) for row in v)):
+                raise DataError(f"{source}: '{k}' is not a table (list of lists) of finite numbers")
+        vals.update(tables)
         return cls(**vals, action_norm=action_norm)
 
     @classmethod

@@ -200,6 +200,12 @@ class _Trainer:
         self.normalization = Normalization.from_stats(
             ds.stats, action_norm=cfg.action_norm, source=str(dataset / "meta" / "stats.json")
         )
+        if cfg.policy.action_frame == "delta":  # bounds of a_k - s over the training chunks
+            train_rows = ds.frames_of(self.train_eps)
+            action_rows, is_pad = ds.chunk_indices(train_rows)
+            self.normalization = self.normalization.with_chunk_deltas(
+                ds.states[train_rows], ds.actions[action_rows], ~is_pad
+            )
         torch.manual_seed(mix_seed(cfg.seed, 0x1417))
         self.model: nn.Module = make_policy(cfg.policy, self.normalization, self.features).to(self.device)
         self.model.train()
