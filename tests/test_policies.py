@@ -618,7 +618,7 @@ def test_sample_and_log_probs_consistent(name, data):
 
 
 # --------------------------------------------------------------------------- runner adapter, int8
-@pytest.mark.parametrize("name", ["act", "tiny_tokens"])
+@pytest.mark.parametrize("name", ["act", "tiny_tokens", "tiny_tokens_delta"])
 def test_learned_policy_adapter(name, data):
     batch, norm = data
     m = build(name, norm)
@@ -635,6 +635,9 @@ def test_learned_policy_adapter(name, data):
     if m.has_token_head:
         a, t, lp = pol.sample_chunk(observation(batch, 3), 1.0, torch.Generator().manual_seed(0))
         assert a.shape == t.shape == lp.shape == (K, 31) and t.dtype == np.int64
+        # the sampled tokens decode to the sampled actions through the observation's own state
+        state = torch.from_numpy(observation(batch, 3)[OBS_STATE]).unsqueeze(0)
+        np.testing.assert_allclose(m.tokens_to_actions(torch.from_numpy(t)[None], state)[0].numpy(), a)
         # GRPO path: sample under inference mode, then recompute differentiable log-probs and backprop
         obs = [observation(batch, i) for i in (3, 30)]
         toks = torch.from_numpy(np.stack([pol.sample_chunk(o, 1.0)[1] for o in obs]))

@@ -155,6 +155,38 @@ def test_each_policy_overfits_two_episodes(dataset, tmp_path, policy):
     assert probe.main([*argv, "--out", str(out)]) == 2  # an existing output is kept
 
 
+def test_delta_action_bounds_come_from_the_training_chunks(dataset, tmp_path):
+    """policy.action_frame=delta: the checkpoint's delta bounds are the min/max of a_k - s over the
+    training episodes' unpadded chunk steps (widened to range_floor), and the loaded policy acts."""
+    from vla.policies.normalize import Normalization
+
+    policy = dict(POLICIES["tiny"], head="tokens", action_frame="delta")
+    train(make_cfg(dataset, tmp_path / "run", policy, steps=4, val_every=0, save_every=0))
+    norm = Normalization.from_json((tmp_path / "run/checkpoints/last/normalization.json").read_text())
+    ds = ChunkDataset(dataset, chunk_size=K, progress=False)
+    train_eps, val_eps = split_episodes(ds.num_episodes, 1, seed=0)
+
+    def bounds(episodes):
+        rows = ds.frames_of(episodes)
+        action_rows, is_pad = ds.chunk_indices(rows)
+        delta = ds.actions[action_rows] - ds.states[rows][:, None, :]
+        low = np.where(is_pad[..., None], np.inf, delta).min(0)
+        high = np.where(is_pad[..., None], -np.inf, delta).max(0)
+        half = np.maximum(high - low, 1e-2) / 2
+        return (low + high) / 2 - half, (low + high) / 2 + half
+
+    low, high = bounds(train_eps)
+    assert norm.delta_low.shape == (K, 31)
+    np.testing.assert_allclose(norm.delta_low, low, atol=1e-6)
+    np.testing.assert_allclose(norm.delta_high, high, atol=1e-6)
+    assert not np.allclose(bounds(np.arange(ds.num_episodes))[0], low)  # the held-out episode is not used
+    model = load_policy(tmp_path / "run")
+    batch = ds.get_batch(ds.frames_of(val_eps))
+    chunk = model.predict_chunk(batch)
+    assert chunk.shape == (len(batch["task"]), K, 31)
+    assert torch.all(chunk >= model.action_low) and torch.all(chunk <= model.action_high)
+
+
 def test_resume_follows_the_uninterrupted_run_exactly(dataset, tmp_path):
     # ACT with dropout, the CVAE's noise, augmentation and EMA: every random stream must resume exactly.
     policy = dict(POLICIES["act"], dropout=0.1)
