@@ -233,6 +233,22 @@ def test_delta_actions_are_the_chunk_relative_to_the_observed_state(data, tmp_pa
     by_hand = state.unsqueeze(1) + (undiscretize(tokens, m.n_bins) + 1) / 2 * (dh - dl) + dl
     low, high = torch.from_numpy(norm.action_low), torch.from_numpy(norm.action_high)
     torch.testing.assert_close(m.predict_chunk(batch), torch.minimum(torch.maximum(by_hand, low), high))
+    # absolute_dofs: those joints' tokens are absolute targets, the state does not enter them
+    mixed = make_policy(dict(CONFIGS["tiny_tokens_delta"], absolute_dofs=[0, 1, 2]), norm, FEATURES)
+    moved = state.clone()
+    moved[:, :5] += 0.05
+    a, b = mixed.tokens_to_actions(tokens, state), mixed.tokens_to_actions(tokens, moved)
+    torch.testing.assert_close(a[..., :3], b[..., :3])  # absolute: the state does not move them
+    ref = (undiscretize(tokens, m.n_bins)[..., :3] + 1) / 2 * (high - low)[:3] + low[:3]
+    torch.testing.assert_close(a[..., :3], ref)
+    inside = (a[..., 3:5] > low[3:5]) & (b[..., 3:5] < high[3:5])  # neither clamped to the bounds
+    assert inside.float().mean() > 0.5
+    torch.testing.assert_close((b - a)[..., 3:5][inside], torch.full_like(b[..., 3:5][inside], 0.05))
+    assert "delta_relative" not in mixed.state_dict()  # derived from the config, not a weight
+    with pytest.raises(DataError, match="policy.absolute_dofs has 31, past the 31 actions"):
+        make_policy(dict(CONFIGS["tiny_tokens_delta"], absolute_dofs=[31]), norm, FEATURES)
+    with pytest.raises(ConfigError, match="absolute_dofs=.* expected empty unless action_frame=delta"):
+        make_policy(dict(CONFIGS["tiny_tokens"], absolute_dofs=[0]), norm, FEATURES)
     with pytest.raises(DataError, match="action_frame=delta needs the batch's 'observation.state'"):
         m.tokens_to_actions(tokens)
     with pytest.raises(DataError, match=r"'observation.state' has shape \(3, 31\)"):

@@ -5,6 +5,7 @@ chunk_size: 10
 cameras: [head, wrist]
 action_norm: minmax        # minmax | quantile (q01/q99)
 action_frame: absolute     # absolute | delta (chunk relative to the observed joint positions)
+absolute_dofs: []          # with action_frame=delta: action indices kept absolute (0-2: the waist)
 language: hash             # hash | minilm | clip
 language_model: openai/clip-vit-base-patch32
 hash_buckets: 4096

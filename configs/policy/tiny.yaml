@@ -5,6 +5,7 @@ chunk_size: 10
 cameras: [head, wrist]
 action_norm: minmax
 action_frame: absolute     # absolute | delta (chunk relative to the observed joint positions)
+absolute_dofs: []          # with action_frame=delta: action indices kept absolute (0-2: the waist)
 language: hash
 language_model: openai/clip-vit-base-patch32
 hash_buckets: 4096

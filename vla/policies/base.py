@@ -174,8 +174,21 @@ class VLAPolicy(nn.Module):
                     f"policy.action_frame=delta needs state_dim == action_dim (the state holds the "
                     f"commanded joints), got {features.state_dim}/{features.action_dim}: use absolute"
                 )
-            self.register_buffer("delta_low", torch.from_numpy(normalization.delta_low.copy()))
-            self.register_buffer("delta_high", torch.from_numpy(normalization.delta_high.copy()))
+            bad = [i for i in config.absolute_dofs if i >= features.action_dim]
+            if bad:
+                raise DataError(
+                    f"policy.absolute_dofs has {bad[0]}, past the {features.action_dim} actions: use 0.."
+                    f"{features.action_dim - 1}"
+                )
+            # per DOF: 1 = relative to the observed state, 0 = absolute (its bounds the action bounds)
+            relative = torch.ones(features.action_dim)
+            relative[list(config.absolute_dofs)] = 0.0
+            self.register_buffer("delta_relative", relative, persistent=False)
+            keep = relative.bool().numpy()
+            low = np.where(keep, normalization.delta_low, normalization.action_low)
+            high = np.where(keep, normalization.delta_high, normalization.action_high)
+            self.register_buffer("delta_low", torch.from_numpy(low.astype(np.float32)))
+            self.register_buffer("delta_high", torch.from_numpy(high.astype(np.float32)))
 
     # ---- normalization (torch, inside the model) ----
     def normalize_state(self, state: Tensor) -> Tensor:
@@ -183,7 +196,8 @@ class VLAPolicy(nn.Module):
         return (state.float() - self.state_mean) / self.state_std
 
     def _reference(self, state: Tensor | None, chunk: Tensor) -> Tensor:
-        """The observed joint positions (B, 1, action_dim) that delta actions are relative to."""
+        """The observed joint positions (B, 1, action_dim) that delta actions are relative to (0 for the
+        ``absolute_dofs``)."""
         if state is None:
             raise DataError(f"policy.action_frame=delta needs the batch's '{OBS_STATE}' (radians)")
         if state.dim() != 2 or state.shape[1] != self.action_dim or chunk.shape[:1] != state.shape[:1]:
@@ -191,7 +205,7 @@ class VLAPolicy(nn.Module):
                 f"'{OBS_STATE}' has shape {tuple(state.shape)}: "
                 f"expected ({chunk.shape[0]}, {self.action_dim})"
             )
-        return state.float().unsqueeze(1)
+        return (state.float() * self.delta_relative).unsqueeze(1)
 
     def normalize_action(self, action: Tensor, state: Tensor | None = None) -> Tensor:
         """Radians -> [-1, 1] (clamped): ``action`` (..., action_dim) absolute; with ``action_frame=delta``

@@ -68,6 +68,8 @@ class PolicyConfig:
         the training chunks: :meth:`vla.policies.normalize.Normalization.with_chunk_deltas`). With
         ``delta`` holding still is the centre of every bin range, and a token's meaning does not depend on
         where the arm is. ``predict_chunk`` returns absolute targets either way.
+    absolute_dofs: with ``action_frame=delta``, the action indices (0-based, the order of
+        ``docs/data_format.md``: 0-2 the waist) that stay absolute targets, as with ``absolute``.
     language: instruction encoder ``hash`` (learned hashed word/bigram embedding), ``minilm`` (frozen
         all-MiniLM-L6-v2, 384-d) or ``clip`` (frozen CLIP text tower, weights must be present locally).
     language_model: the CLIP model name/path for ``language=clip`` (ignored otherwise).
@@ -84,6 +86,7 @@ class PolicyConfig:
     cameras: tuple[str, ...] = ("head", "wrist")
     action_norm: str = "minmax"
     action_frame: str = "absolute"
+    absolute_dofs: tuple[int, ...] = ()
     language: str = "hash"
     language_model: str = "openai/clip-vit-base-patch32"
     hash_buckets: int = 4096
@@ -97,6 +100,20 @@ class PolicyConfig:
         _check(self.action_norm in ACTION_NORMS, "action_norm", self.action_norm, " | ".join(ACTION_NORMS))
         _check(
             self.action_frame in ACTION_FRAMES, "action_frame", self.action_frame, " | ".join(ACTION_FRAMES)
+        )
+        self.absolute_dofs = _as_tuple(self.absolute_dofs, "absolute_dofs", int)
+        _check(
+            len(set(self.absolute_dofs)) == len(self.absolute_dofs)
+            and all(i >= 0 for i in self.absolute_dofs),
+            "absolute_dofs",
+            self.absolute_dofs,
+            "distinct action indices >= 0",
+        )
+        _check(
+            not self.absolute_dofs or self.action_frame == "delta",
+            "absolute_dofs",
+            self.absolute_dofs,
+            "empty unless action_frame=delta",
         )
         _check(self.language in LANGUAGE_ENCODERS, "language", self.language, " | ".join(LANGUAGE_ENCODERS))
         _check(isinstance(self.language_model, str), "language_model", self.language_model, "a string")
