@@ -28,3 +28,29 @@ def run_split(num_episodes: int, meta: dict, val_episodes: int) -> tuple[np.ndar
     from vla.data.dataset import split_episodes
 
     return split_episodes(num_episodes, val_episodes, int(meta.get("train", {}).get("seed", 0)))
+
+
+def checkpoint_table(title: str, results: list[dict]):
+    """A rich table with a label column and one column ``[i]`` per result (a checkpoint)."""
+    from rich.table import Table
+
+    table = Table(title=title)
+    table.add_column("", no_wrap=True)
+    for i in range(len(results)):
+        table.add_column(f"[{i + 1}]", justify="right")
+    return table
+
+
+def show_results(table, results: list[dict], out: Path | None, label_width: int = 40) -> None:
+    """Print ``table`` (wide enough for its columns) and which checkpoint each ``[i]`` is; write
+    ``results`` as JSON to ``out`` when given."""
+    import json
+
+    from rich.console import Console
+
+    console = Console()
+    Console(width=max(console.width, label_width + 10 * len(results))).print(table)
+    for i, r in enumerate(results):
+        console.print(f"[{i + 1}] {r['checkpoint']}", markup=False, highlight=False, soft_wrap=True)
+    if out:
+        out.write_text(json.dumps(results, indent=1))

@@ -19,14 +19,11 @@ every checkpoint, so the numbers compare side by side.
 
 from __future__ import annotations
 
-import json
 import sys
 
 import numpy as np
 import torch
-from _probe import probe_parser, run_split
-from rich.console import Console
-from rich.table import Table
+from _probe import checkpoint_table, probe_parser, run_split, show_results
 
 from vla.data.dataset import ChunkDataset
 from vla.errors import VLAError
@@ -77,7 +74,6 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--top", type=int, default=6, help="joints listed by largest error")
     args = ap.parse_args(argv)
     torch.set_num_threads(args.threads)
-    console = Console()
     try:
         if args.out is not None and args.out.exists():
             raise VLAError(f"{args.out} exists: choose another --out or delete it")
@@ -112,10 +108,7 @@ def main(argv: list[str] | None = None) -> int:
     except VLAError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
-    table = Table(title=f"action error on held-out frames, rad ({args.dataset})")
-    table.add_column("", no_wrap=True)
-    for i in range(len(results)):
-        table.add_column(f"[{i + 1}]", justify="right")
+    table = checkpoint_table(f"action error on held-out frames, rad ({args.dataset})", results)
     table.add_row("all joints", *[f"{r['mean_rad']:.4f}" for r in results])
     table.add_row("holding the current state", *[f"{r['hold_mean_rad']:.4f}" for r in results])
     table.add_row("share > 0.1 rad", *[f"{100 * r['share_above_0.1rad']:.1f}%" for r in results])
@@ -128,11 +121,7 @@ def main(argv: list[str] | None = None) -> int:
     ref = results[0]["joints_rad"]
     for j in sorted(ref, key=ref.get, reverse=True)[: args.top]:
         table.add_row(j, *[f"{r['joints_rad'][j]:.4f}" for r in results])
-    Console(width=max(console.width, 40 + 10 * len(results))).print(table)
-    for i, r in enumerate(results):
-        console.print(f"[{i + 1}] {r['checkpoint']}", markup=False, highlight=False, soft_wrap=True)
-    if args.out:
-        args.out.write_text(json.dumps(results, indent=1))
+    show_results(table, results, args.out)
     return 0
 
 

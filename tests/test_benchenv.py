@@ -2,28 +2,15 @@
 limit stops a child even when the benchmark was launched with SIGINT ignored (a shell's background job),
 and the GRPO benchmark reads the last complete iteration of a run being written."""
 
-import importlib.util
 import json
 import signal
 import sys
-from pathlib import Path
 
-SCRIPTS = Path(__file__).resolve().parents[1] / "scripts"
-
-
-def _load(name: str):
-    sys.path.insert(0, str(SCRIPTS))
-    try:
-        spec = importlib.util.spec_from_file_location(name, SCRIPTS / f"{name}.py")
-        module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
-        return module
-    finally:
-        sys.path.remove(str(SCRIPTS))
+from script_loader import load_script
 
 
 def test_run_stops_a_child_launched_with_sigint_ignored(tmp_path):
-    benchenv = _load("_benchenv")
+    benchenv = load_script("_benchenv")
     noted = []
     previous = signal.signal(signal.SIGINT, signal.SIG_IGN)  # what `cmd &` in a script does
     try:
@@ -41,7 +28,7 @@ def test_run_stops_a_child_launched_with_sigint_ignored(tmp_path):
 
 
 def test_run_within_its_limit_returns_the_exit_code():
-    benchenv = _load("_benchenv")
+    benchenv = load_script("_benchenv")
     noted = []
     rc, _ = benchenv.run(
         [sys.executable, "-c", "raise SystemExit(3)"], limit_s=60.0, on_limit=lambda: noted.append(1)
@@ -50,7 +37,7 @@ def test_run_within_its_limit_returns_the_exit_code():
 
 
 def test_last_row_skips_a_line_being_written(tmp_path):
-    bench_grpo = _load("bench_grpo")
+    bench_grpo = load_script("bench_grpo")
     metrics = tmp_path / "metrics.jsonl"
     assert bench_grpo._last_row(metrics) == 0
     metrics.write_text(json.dumps({"iteration": 1}) + "\n" + json.dumps({"iteration": 2}) + "\n")

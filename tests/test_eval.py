@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 from cli_helpers import ok, one_error_line, vla
 from policy_helpers import save_tiny_checkpoint
+from script_loader import load_script
 
 from vla.errors import DataError
 from vla.eval.harness import merge_runs, video_indices, write_run_files
@@ -582,3 +583,20 @@ def test_heldout_instructions_cover_every_task_and_never_appear_in_training():
     plain = EvalConfig(task=load_task("all"))
     assert episode_instruction(plain, 3, "pick_red_cup", {}, n) is None
     assert episode_instruction(EvalConfig(instruction="do x"), 3, "pick_red_cup", {}, n) == "do x"
+
+
+def test_probe_drift_compares_closed_loop_states_with_the_experts(tmp_path):
+    """scripts/probe_drift.py: the expert and the checkpoint play the same episodes from the same reset
+    state (deviation 0 at step 0), steps past every episode's end have no deviation, the output is kept."""
+    probe = load_script("probe_drift")
+    ckpt = make_tiny_checkpoint(tmp_path / "tiny", 32)
+    out = tmp_path / "drift.json"
+    argv = ["--checkpoint", str(ckpt), "--episodes", "2", "--task", "pick_red_cup", "--max-steps", "30"]
+    argv += ["--steps", "0,20,40", "--image-size", "32", "--m", "0.1"]
+    assert probe.main([*argv, "--out", str(out)]) == 0
+    (row,) = json.loads(out.read_text())
+    assert row["checkpoint"] == str(ckpt) and row["successes"] == 0
+    dev = row["deviation_rad"]
+    assert dev["0"] == 0.0 and dev["20"] > 0.0 and dev["40"] is None  # capped at 30 steps
+    assert len(row["final_waist_roll_pitch_rad"]) == 2 and 0.0 <= row["share_waist_at_limit"] <= 1.0
+    assert probe.main([*argv, "--out", str(out)]) == 2  # an existing output is kept

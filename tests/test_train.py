@@ -3,7 +3,6 @@ resume, checkpoints, NaN stop, refused inputs through the CLI, bf16 autocast and
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import os
 import shutil
@@ -16,6 +15,7 @@ import pytest
 import torch
 from bc_data import lerobot_dataset, shared_dataset
 from safetensors.torch import load_file
+from script_loader import load_script
 
 from vla.data.dataset import AugmentConfig, ChunkDataset, split_episodes
 from vla.errors import DataError
@@ -25,19 +25,6 @@ from vla.train.config import TrainConfig
 from vla.train.logging import WandbConfig
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def _load_script(name: str):
-    """A module of ``scripts/`` (not a package), imported from its file."""
-    scripts = str(ROOT / "scripts")
-    sys.path.insert(0, scripts)  # for the scripts' shared helpers (scripts/_probe.py)
-    try:
-        spec = importlib.util.spec_from_file_location(name, ROOT / "scripts" / f"{name}.py")
-        module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
-        return module
-    finally:
-        sys.path.remove(scripts)
 
 
 VLA = str(ROOT / ".venv" / "bin" / "vla") if (ROOT / ".venv" / "bin" / "vla").exists() else "vla"
@@ -138,7 +125,7 @@ def test_each_policy_overfits_two_episodes(dataset, tmp_path, policy):
     print(policy, "prediction error", float(err), "rad")
     assert float(err) < max_err, (policy, float(err))
     # scripts/probe_action_error.py measures the same error, per joint, on the run's held-out episode
-    probe = _load_script("probe_action_error")
+    probe = load_script("probe_action_error")
     per_step, per_step_hold, _, _ = probe.slot_errors(model, ds, ds.frames_of(train_eps), batch=7)
     assert per_step.shape[1] == 31 and abs(float(per_step.mean()) - float(err)) < 1e-5
     out = tmp_path / f"{policy}_probe.json"
