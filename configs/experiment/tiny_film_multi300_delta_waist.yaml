@@ -13,6 +13,24 @@
 # stop_after=9000`: the same schedule, so its 009000 checkpoint compares with tiny_film_multi300_2core's
 # and tiny_film_multi300_delta's 009000), evaluated with the ensemble on 50 episodes per task beside
 # tiny_film_multi300_2core's 009000 on the same seeds.
+# Measured (session 24, 2-core machine): `vla train <the train stage's overrides> stop_after=9000`,
+# 9,000 updates in 33.4 min (a test run shared the machine for 7 of them); validation target error 2.32 cm.
+# Held-out action error at update 9,000 (scripts/probe_action_error.py as in tiny_film_multi300_delta):
+#   0.0151 rad (delta: 0.0134; tiny_film_multi300_2core: 0.0238), waist 0.0454 (0.0256; 0.0636), right
+#   arm 0.0325 (0.0335; 0.0600); slots more than twice as wrong as holding still 4/230 (0/230; 36/230).
+# Beside the expert (scripts/probe_drift.py --episodes 5, ensemble m=0.1): |state - expert| at steps
+#   30/60/120/240 0.090/0.097/0.228/0.166 rad (delta at 18,000: 0.075/0.111/0.323/0.386; absolute at
+#   18,000: 0.090/0.117/0.181/0.121); the waist ends at its limit in 0 of 5 episodes (delta: 2 of 5).
+# Closed loop, ensemble m=0.1, test seeds 100000..100149 (30 per task), greedy:
+#   1/150 (CI 0.1-3.7%; box 1; no_grasp 112, knocked_over 29, stopped_short 5, timeout 3; touched 76)
+#   against tiny_film_multi300_2core's 009000: 3/150 (CI 0.7-5.7%; cup 2, bottle 1; touched 72). At half
+#   its updates the absolute recipe is near zero too, so this does not decide; the remaining 9,000
+#   updates (the pipeline resumes the run) and the planned evals below are the next step.
+#   vla eval checkpoint=data/experiments/tiny_film_multi300_delta_waist/tiny_tokens_film/checkpoints/009000
+#     task=all condition=nominal episodes=150 seed=100000 workers=1 sim.image_size=64 executor=ensemble
+#     executor.m=0.1 out=data/experiments/tiny_film_multi300_delta_waist/eval/nominal_ensemble0.1_009000_150
+#   (and checkpoint=data/experiments/tiny_film_multi300_2core/tiny_tokens_film/checkpoints/009000,
+#    out=data/experiments/tiny_film_multi300_2core/eval/nominal_ensemble0.1_009000_150, at the same time)
 name: tiny_film_multi300_delta_waist
 root: data/experiments/tiny_film_multi300_delta_waist
 stages:
