@@ -122,7 +122,8 @@ class VLAPolicy(nn.Module):
 
     Holds the typed ``config``, the ``normalization`` (also as buffers ``state_mean``, ``state_std``,
     ``action_low``, ``action_high``, radians, and with ``action_frame=delta`` ``delta_low``,
-    ``delta_high`` (k, action_dim)) and the ``features``. Subclasses implement
+    ``delta_high`` (k, action_dim): the normalization's delta bounds, the action bounds in the columns of
+    ``absolute_dofs``) and the ``features``. Subclasses implement
     ``forward(batch) -> {"loss": scalar, ...logged detached scalars}`` and ``_predict_normalized(batch)
     -> (B, k, action_dim)`` normalized actions in [-1, 1].
     """

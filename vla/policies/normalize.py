@@ -49,6 +49,13 @@ def _vector(stats: dict, feature: str, key: str, source: str) -> np.ndarray:
     return arr
 
 
+def _widened(low: np.ndarray, high: np.ndarray, range_floor: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(low, high)`` with every range narrower than ``range_floor`` widened symmetrically to it."""
+    centre = 0.5 * (low + high)
+    half = 0.5 * np.maximum(high - low, range_floor)
+    return centre - half, centre + half
+
+
 def _finite_list(v: Any) -> bool:
     return isinstance(v, list) and all(
         isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in v
@@ -142,13 +149,12 @@ class Normalization:
         high = _vector(stats, ACTION, hi_key, source)
         if low.shape != high.shape:
             raise DataError(f"{source}: action {lo_key} and {hi_key} have different sizes")
-        centre = 0.5 * (low + high)
-        half = 0.5 * np.maximum(high - low, range_floor)
+        low, high = _widened(low, high, range_floor)
         target_mean = target_std = None
         if TARGET_XY in stats:
             target_mean = _vector(stats, TARGET_XY, "mean", source)
             target_std = np.maximum(_vector(stats, TARGET_XY, "std", source), TARGET_STD_FLOOR)
-        return cls(mean, std, centre - half, centre + half, action_norm, target_mean, target_std)
+        return cls(mean, std, low, high, action_norm, target_mean, target_std)
 
     def with_chunk_deltas(
         self, states: np.ndarray, chunks: np.ndarray, valid: np.ndarray, range_floor: float = 1e-2
@@ -189,9 +195,8 @@ class Normalization:
             low, high = np.nanmin(delta, axis=0), np.nanmax(delta, axis=0)
         else:
             low, high = np.nanquantile(delta, [0.01, 0.99], axis=0)
-        centre = 0.5 * (low + high)
-        half = 0.5 * np.maximum(high - low, range_floor)
-        return dataclasses.replace(self, delta_low=centre - half, delta_high=centre + half)
+        low, high = _widened(low, high, range_floor)
+        return dataclasses.replace(self, delta_low=low, delta_high=high)
 
     @classmethod
     def from_stats_file(cls, path: str | Path, **kwargs: Any) -> Normalization:
