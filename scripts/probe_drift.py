@@ -86,6 +86,7 @@ def main(argv: list[str] | None = None) -> int:
     import torch
 
     from vla.errors import VLAError
+    from vla.policies.checkpoint import read_meta
     from vla.rollout.executor import ExecutorConfig
     from vla.rollout.workers import EpisodeJob
     from vla.sim.robots import RIGHT_ARM_JOINTS, UPPER_BODY_JOINTS, WAIST_JOINTS
@@ -96,6 +97,8 @@ def main(argv: list[str] | None = None) -> int:
         if args.out is not None and args.out.exists():
             raise VLAError(f"{args.out} exists: choose another --out or delete it")
         steps = [int(s) for s in args.steps.split(",")]
+        for ckpt in args.checkpoint:  # a missing or broken checkpoint is named before the expert plays
+            read_meta(ckpt)
         cfgs = scene(args.task, args.image_size)
         jobs = [
             EpisodeJob(i, args.seed + i, task_for_episode(cfgs[2], i), max_steps=args.max_steps)
