@@ -2,6 +2,8 @@
 #   vla collect task=all episodes=250 seed=0 out=data/episodes workers=2
 #   vla collect -m shard=0,1 shards=2 task=all episodes=250 out=data/episodes   (Hydra multirun shards)
 #   vla collect task=pick_red_cup episodes=300 noise.std=0.05 out=data/dart   (DART noise: vla.rollout.noise)
+#   vla collect task=all episodes=300 driver.checkpoint=<run dir> out=data/dagger   (DAgger: a trained
+#     policy drives until a handover time, driver.handover=[lo,hi] s, the expert labels every step)
 # Episode i uses seed seed+i and, for task=all, the (i mod 5)-th task of configs/task/all.yaml.
 defaults:
   - collect_schema

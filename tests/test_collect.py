@@ -269,3 +269,33 @@ def test_config_hash_covers_collisions_only_when_changed():
     assert "collisions" not in fields["model"]["robot"]
     assert fields["limbs"]["robot"]["collisions"] == "limbs"
     assert collect.config_hash(fields["model"]) != collect.config_hash(fields["limbs"])
+
+
+def test_a_trained_policy_drives_and_the_expert_labels(tmp_path: Path, all_run: Path):
+    """DAgger: ``driver.checkpoint`` drives each episode until its handover, the expert labels every frame;
+    a checkpoint that does not fit the scene is refused before anything is written."""
+    from policy_helpers import save_tiny_checkpoint
+
+    ckpt = save_tiny_checkpoint(tmp_path / "ckpt", 32, seed=0)
+    out = tmp_path / "dagger"
+    args = [*SMALL, "episodes=2", f"out={out}", f"driver.checkpoint={ckpt}", "driver.handover=[0.3,0.6]"]
+    vla_collect(*args)
+    driver = json.loads((out / "collect.json").read_text())["episode_config"]["driver"]
+    assert len(driver["checkpoint_sha256"]) == 16 and driver["handover"] == [0.3, 0.6]
+    for i in range(2):
+        ep = read_episode(out / f"episode_{i:06d}.hdf5", images=False)
+        n = ep.driven_steps
+        assert 9 <= n <= 18 and ep.executed_action is not None
+        assert np.abs(ep.executed_action[:n] - ep.action[:n]).max() > 0.05  # the policy's, not the expert's
+        np.testing.assert_array_equal(ep.executed_action[n:], ep.action[n:])
+        clean = read_episode(all_run / f"episode_{i:06d}.hdf5", images=False)  # same seed, the expert alone
+        np.testing.assert_array_equal(ep.state[0], clean.state[0])
+        assert not np.array_equal(ep.state[n], clean.state[n])
+    assert "nothing to collect" in vla_collect(*args).stdout  # the same driver resumes the run
+    big = save_tiny_checkpoint(tmp_path / "ckpt64", 64, seed=0)
+    proc = vla_collect(
+        *SMALL, "episodes=1", f"out={tmp_path / 'bad'}", f"driver.checkpoint={big}", check=False
+    )
+    lines = proc.stderr.strip().splitlines()
+    assert proc.returncode == 2 and len(lines) == 1 and "image size" in lines[0], proc.stderr
+    assert not (tmp_path / "bad").exists()

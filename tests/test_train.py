@@ -368,6 +368,36 @@ def test_resume_on_a_dataset_of_another_image_size_is_refused(dataset, tmp_path)
     assert "\n" not in str(info.value)
 
 
+def test_init_from_fine_tunes_a_checkpoint_and_keeps_its_bounds(tmp_path):
+    """``init_from``: the run starts from the checkpoint's weights and keeps its action/state bounds (what
+    its outputs mean) on a dataset with other statistics; another policy config is refused in one line."""
+    from vla.errors import ConfigError
+
+    base = tmp_path / "base"
+    first = lerobot_dataset(tmp_path / "first", episodes=2, frames=8, size=32)
+    train(make_cfg(first, base, steps=4, save_every=0, val_episodes=0))
+    other = lerobot_dataset(tmp_path / "other", episodes=3, frames=12, size=32)  # other statistics
+    fine = tmp_path / "fine"
+    train(make_cfg(other, fine, steps=1, save_every=0, val_episodes=0, lr=1e-12, init_from=str(base)))
+    fresh = tmp_path / "fresh"
+    train(make_cfg(other, fresh, steps=1, save_every=0, val_episodes=0, lr=1e-12))
+    norm = {
+        r: json.loads((r / "checkpoints/last/normalization.json").read_text()) for r in (base, fine, fresh)
+    }
+    assert norm[fine] == norm[base] and norm[fresh] != norm[base]
+    w = {r: load_file(str(r / "checkpoints/last/model.safetensors")) for r in (base, fine, fresh)}
+    for k, v in w[base].items():
+        torch.testing.assert_close(w[fine][k], v, atol=1e-6, rtol=0)
+    assert any(not torch.allclose(w[fresh][k], v) for k, v in w[base].items() if v.is_floating_point())
+    assert json.loads((fine / "checkpoints/last/meta.json").read_text())["step"] == 1  # updates start afresh
+    wide = dict(POLICIES["tiny"], hidden_dim=64)
+    with pytest.raises(ConfigError, match=r"init_from: policy.hidden_dim=64 here but 128 in") as info:
+        train(make_cfg(other, tmp_path / "wide", policy=wide, steps=1, init_from=str(base)))
+    assert "\n" not in str(info.value)
+    with pytest.raises(ConfigError, match="init_from=.*does not exist"):
+        make_cfg(other, tmp_path / "none", init_from=str(tmp_path / "missing"))
+
+
 def test_background_batch_threads_give_the_same_run(dataset, tmp_path):
     inline = train(make_cfg(dataset, tmp_path / "inline", steps=5, save_every=0, val_episodes=0))
     threaded = train(

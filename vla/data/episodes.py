@@ -81,7 +81,10 @@ class Episode:
       state: (T, 31) float32, measured joint positions in radians at frame t (before action t).
       images: camera name -> (T, H, W, 3) uint8 RGB; empty when read with ``images=False``.
       executed_action: None, or (T, 31) float32 radians, the action the simulator actually executed
-        when collect injected DART noise (``action`` is then the expert's clean label from that state).
+        when collect injected DART noise or a trained policy drove (``action`` is then the expert's
+        label from that state).
+    driven_steps: the leading frames a trained policy drove (DAgger collection, ``collect driver.*``);
+    0 for expert-driven episodes.
     ``cameras`` and ``image_shapes`` describe the file's cameras even when pixels were not loaded.
     """
 
@@ -102,9 +105,11 @@ class Episode:
     cameras: tuple[str, ...] = ()
     image_shapes: dict[str, tuple[int, int, int]] = field(default_factory=dict)
     executed_action: np.ndarray | None = None
+    driven_steps: int = 0
 
     def __post_init__(self) -> None:
         self.success = bool(self.success)
+        self.driven_steps = int(self.driven_steps)
         self.seed = int(self.seed)
         self.fps = float(self.fps)
         self.episode_index = int(self.episode_index)
@@ -145,6 +150,12 @@ class Episode:
         if self.executed_action is not None and self.executed_action.shape[0] != t:
             n = self.executed_action.shape[0]
             raise DataError(f"{EXECUTED_DS} has {n} frames but {ACTION_DS} has {t}")
+        if not 0 <= self.driven_steps <= t:
+            raise DataError(
+                f"attribute 'driven_steps' must be in [0, {t}] (the frames), got {self.driven_steps}"
+            )
+        if self.driven_steps and self.executed_action is None:
+            raise DataError(f"attribute 'driven_steps' is {self.driven_steps} but {EXECUTED_DS} is missing")
         if len(self.joint_names) != ACTION_DIM or len(set(self.joint_names)) != ACTION_DIM:
             raise DataError(f"joint_names must be {ACTION_DIM} distinct names, got {len(self.joint_names)}")
         missing = [c for c in CAMERAS if c not in self.cameras]
@@ -207,6 +218,8 @@ def write_episode(
             a["failure_mode"] = episode.failure_mode
             a["joint_names"] = json.dumps(list(episode.joint_names))
             a["config_hash"] = episode.config_hash
+            if episode.driven_steps:  # only when a policy drove: earlier files stay byte-identical
+                a["driven_steps"] = np.int64(episode.driven_steps)
             a["camera_names"] = json.dumps(list(episode.cameras))
             a["num_frames"] = np.int64(episode.num_frames)
             f.create_dataset(ACTION_DS, data=episode.action, chunks=episode.action.shape, fletcher32=True)
@@ -345,6 +358,7 @@ def _read(f: h5py.File, images: bool) -> Episode:
         cameras=tuple(cams),
         image_shapes=shapes,
         executed_action=executed,
+        driven_steps=_attr_scalar(a, "driven_steps", int, default=0),
     )
 
 

@@ -37,6 +37,12 @@ NOISE_JOINTS = {
 grasp state machine), the right arm only, or every dim."""
 
 
+def in_fraction(index: int, fraction: float) -> bool:
+    """Whether episode ``index`` falls in the first ``fraction`` of a run: ``(index * 0.618...) mod 1 <
+    fraction``, a low-discrepancy split that keeps every prefix of the run balanced."""
+    return (int(index) * 0.6180339887498949) % 1.0 < fraction
+
+
 @dataclass
 class ActionNoiseConfig:
     """``collect noise.*``: DART noise on the executed action (the label stays the expert's).
@@ -71,9 +77,7 @@ class ActionNoiseConfig:
 
     def applies_to(self, index: int) -> bool:
         """Whether episode ``index`` of a run is perturbed."""
-        if not self.enabled:
-            return False
-        return (index * 0.6180339887498949) % 1.0 < self.episodes_fraction
+        return self.enabled and in_fraction(index, self.episodes_fraction)
 
 
 class ActionNoise:

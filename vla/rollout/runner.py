@@ -49,8 +49,9 @@ class EpisodeResult:
     env's end-of-episode object statistics (JSON); policy_stats: the policy's ``stats()`` when it has
     one (the expert: IK time, grasp attempts). With ``record=True``: actions (T, 31) and states (T, 31)
     float32 radians, images camera -> (T, H, W, 3) uint8; executed_actions (T, 31) the actions actually
-    sent to the env when noise was injected (``actions`` then hold the policy's clean labels).
-    chunks: the executor's per-call records when it keeps them (GRPO). index: the job's episode index
+    sent to the env when noise was injected or a driver acted (``actions`` then hold the policy's labels).
+    driven_steps: the leading control steps a driver (DAgger) acted in. chunks: the executor's per-call
+    records when it keeps them (GRPO). index: the job's episode index
     (set by the worker pool); extra: whatever an in-worker episode handler adds (e.g. the written
     file's path).
     """
@@ -73,6 +74,7 @@ class EpisodeResult:
     states: np.ndarray | None = None
     images: dict[str, np.ndarray] = field(default_factory=dict)
     chunks: list[ChunkRecord] = field(default_factory=list)
+    driven_steps: int = 0
     index: int = -1
     extra: dict[str, Any] = field(default_factory=dict)
 
@@ -183,6 +185,7 @@ def run_episode(
     max_steps: int | None = None,
     policy_seed: int | None = None,
     action_noise: Any = None,
+    driver: Any = None,
 ) -> EpisodeResult:
     """Run one episode from ``env.reset(seed, task)`` until it terminates, is truncated, or the policy
     gives up (``policy.done`` with a ``policy.failure`` set, as the expert does after a failed retry).
@@ -194,7 +197,9 @@ def run_episode(
     policy whose ``reset`` takes one (default ``seed``; GRPO gives each rollout of a group its own, so
     sampling differs from the same initial state). action_noise: a :class:`vla.rollout.noise.ActionNoise`
     (DART collection): the env executes ``action_noise(action, policy.phase)`` while the recorded label
-    stays ``action``; reset with the episode seed.
+    stays ``action``; reset with the episode seed. driver: a :class:`vla.rollout.driver.PolicyDriver`
+    (DAgger collection): until its handover step the env executes the driver's action (then noised, if
+    ``action_noise`` is given), the recorded label staying ``action``; reset with the episode seed.
     """
     t_start, cpu_start = time.perf_counter(), time.process_time()
     t_env = t_policy = 0.0
@@ -214,6 +219,9 @@ def run_episode(
     executor.reset()
     if action_noise is not None:
         action_noise.reset(seed)
+    if driver is not None:
+        driver.reset(seed)
+    relabel = action_noise is not None or driver is not None
     t_policy += time.perf_counter() - t0
 
     frames = _Frames(limit) if record else None
@@ -226,10 +234,13 @@ def run_episode(
             obs[TASK] = instruction
         t0 = time.perf_counter()
         action = executor.act(obs, policy)
-        executed = action if action_noise is None else action_noise(action, getattr(policy, "phase", None))
+        driven = driver(obs) if driver is not None else None
+        executed = action if driven is None else driven
+        if action_noise is not None:
+            executed = action_noise(executed, getattr(policy, "phase", None))
         t1 = time.perf_counter()
         if frames is not None:
-            frames.add(obs, action, None if action_noise is None else executed)
+            frames.add(obs, action, executed if relabel else None)
         if lazy_render:  # images only where the policy will read them (or frames are recorded)
             step = env.step(executed, render=record or executor.queries_next())
         else:
@@ -270,6 +281,7 @@ def run_episode(
         episode_stats=stats_fn() if callable(stats_fn) else {},
         policy_stats=pstats_fn() if callable(pstats_fn) else {},
         chunks=list(executor.records) if executor.record else [],
+        driven_steps=min(driver.handover_step, steps) if driver is not None else 0,
     )
     if frames is not None:
         result.actions, result.states, result.images = frames.arrays()

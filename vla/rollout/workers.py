@@ -36,6 +36,7 @@ from typing import Any
 
 from vla.errors import ConfigError, VLAError
 from vla.proc import die_with_parent
+from vla.rollout.driver import DriverConfig, PolicyDriver
 from vla.rollout.executor import ExecutorConfig, Policy, make_executor
 from vla.rollout.noise import ActionNoise, ActionNoiseConfig
 from vla.rollout.runner import EpisodeResult, run_episode
@@ -83,7 +84,9 @@ class RolloutSpec:
     ``vla.<module>:<function>(result, job, **options) -> EpisodeResult``. torch_threads: intra-op
     threads per worker for a torch policy (1 keeps W workers from oversubscribing W cores).
     noise: DART action noise (:class:`vla.rollout.noise.ActionNoiseConfig`) for the episodes it
-    applies to (by job index); None or std 0: none.
+    applies to (by job index); None or std 0: none. driver: a trained policy that drives while
+    ``policy`` (the expert) labels (:class:`vla.rollout.driver.DriverConfig`, DAgger) for the episodes
+    it applies to; driver_policy: how the worker builds that policy (a :class:`PolicySpec`).
     """
 
     sim: SimConfig = field(default_factory=SimConfig)
@@ -100,6 +103,8 @@ class RolloutSpec:
     handler_options: dict[str, Any] = field(default_factory=dict)
     torch_threads: int = 1
     noise: ActionNoiseConfig | None = None
+    driver: DriverConfig | None = None
+    driver_policy: PolicySpec | None = None
 
     def __post_init__(self) -> None:
         if self.handler:
@@ -191,6 +196,12 @@ class Rollouts:
         self.policy: Policy | None = None
         noise = spec.noise
         self.noise = ActionNoise(noise, self.env.control_dt) if noise is not None and noise.enabled else None
+        self.driver: PolicyDriver | None = None
+        if spec.driver is not None and spec.driver.enabled:
+            if spec.driver_policy is None:
+                raise ConfigError("a rollout with a driver needs driver_policy (how to build it)")
+            policy = build_policy(spec.driver_policy, self.env)
+            self.driver = PolicyDriver(spec.driver, policy, self.env.control_dt)
 
     def policy_for(self, pspec: PolicySpec) -> Policy:
         if self.policy is None or pspec != self._policy_spec:
@@ -201,6 +212,7 @@ class Rollouts:
     def run(self, job: EpisodeJob) -> EpisodeResult:
         policy = self.policy_for(job.policy or self.spec.policy)
         noisy = self.noise is not None and self.noise.cfg.applies_to(job.index)
+        driven = self.driver is not None and self.driver.cfg.applies_to(job.index)
         result = run_episode(
             self.env,
             policy,
@@ -212,6 +224,7 @@ class Rollouts:
             max_steps=job.max_steps,
             policy_seed=job.policy_seed,
             action_noise=self.noise if noisy else None,
+            driver=self.driver if driven else None,
         )
         result.index = job.index
         if self.handler is not None:

@@ -39,6 +39,7 @@ from vla.config.scene import SceneStageConfig
 from vla.errors import ConfigError
 from vla.expert.policy import ExpertConfig
 from vla.keys import CAMERAS
+from vla.rollout.driver import DriverConfig
 from vla.rollout.noise import ActionNoiseConfig
 
 HELP = "collect expert demonstrations as HDF5 episodes (resumable, parallel, shardable)"
@@ -56,7 +57,9 @@ class CollectConfig(SceneStageConfig):
     (``vla.data.episodes.COMPRESSIONS``). expert: the analytic expert's knobs. noise: DART noise on the
     executed action (:class:`vla.rollout.noise.ActionNoiseConfig`; ``noise.std=0`` is off, the default):
     the file's ``action`` stays the expert's label and ``executed_action`` records what ran.
-    progress: show the bar."""
+    driver: a trained policy that drives each episode until a handover time while the expert labels
+    every step (:class:`vla.rollout.driver.DriverConfig`, DAgger; ``driver.checkpoint`` empty is off,
+    the default); the file's ``driven_steps`` counts the frames it drove. progress: show the bar."""
 
     episodes: int = 10
     out: str = "data/episodes"
@@ -67,6 +70,7 @@ class CollectConfig(SceneStageConfig):
     compression: str = "lzf"
     expert: ExpertConfig = field(default_factory=ExpertConfig)
     noise: ActionNoiseConfig = field(default_factory=ActionNoiseConfig)
+    driver: DriverConfig = field(default_factory=DriverConfig)
     progress: bool = True
 
     def __post_init__(self) -> None:
@@ -119,6 +123,39 @@ def episode_config(cfg: CollectConfig) -> dict[str, Any]:
         "expert": plain(cfg.expert),
         # only when on, so that runs collected before noise existed keep their hash
         **({"noise": plain(cfg.noise)} if cfg.noise.enabled else {}),
+        **({"driver": driver_fields(cfg)} if cfg.driver.enabled else {}),
+    }
+
+
+def driver_loader(cfg: CollectConfig) -> Any:
+    """The :class:`vla.eval.policies.PolicyLoader` of ``driver.checkpoint`` (one torch thread per worker)."""
+    from vla.eval.policies import PolicyLoader
+
+    return PolicyLoader(
+        checkpoint=cfg.driver.checkpoint, policy_format=cfg.driver.policy_format, num_threads=1
+    )
+
+
+def driver_fields(cfg: CollectConfig) -> dict[str, Any]:
+    """The driver's part of the episode config: its settings and a digest of its checkpoint's files (new
+    weights at the same path are a different run). Loads ``driver.checkpoint`` once and refuses it (one
+    line) unless it fits the scene's cameras, image size, dims, robot and control rate."""
+    from vla.eval.policies import check_fits
+
+    d = cfg.driver
+    loaded = dataclasses.replace(driver_loader(cfg), jit=False).load()
+    check_fits(loaded, list(cfg.sim.cameras), cfg.sim.image_size, cfg.robot.name, 1.0 / cfg.sim.control_dt)
+    source = Path(loaded.source)
+    digest = hashlib.sha256()
+    for f in sorted(p for p in source.iterdir() if p.is_file() and not p.name.startswith("train_state")):
+        digest.update(f.name.encode())
+        digest.update(f.read_bytes())
+    return {
+        "checkpoint_sha256": digest.hexdigest()[:16],
+        "policy_format": d.policy_format,
+        "executor": json.loads(json.dumps(dataclasses.asdict(d.executor), sort_keys=True)),
+        "handover": list(d.handover),
+        "episodes_fraction": d.episodes_fraction,
     }
 
 
@@ -293,6 +330,7 @@ def write_result(
         episode_index=result.index,
         failure_mode=result.failure_mode or "",
         config_hash=config_hash,
+        driven_steps=result.driven_steps,
     )
     path = write_episode(episode_path(out, result.index), episode, compression=compression, overwrite=True)
     slim = result.without_arrays()
@@ -355,6 +393,12 @@ def run(cfg: CollectConfig) -> dict[str, Any]:
         executor=ExecutorConfig(name="receding", replan_interval=None),  # the expert plans every step
         record=True,
         noise=cfg.noise,
+        driver=cfg.driver if cfg.driver.enabled else None,
+        driver_policy=(
+            PolicySpec("vla.eval.policies:timed_policy", dataclasses.asdict(driver_loader(cfg)))
+            if cfg.driver.enabled
+            else None
+        ),
         handler="vla.stages.collect:write_result",
         handler_options={
             "out": str(out),

@@ -206,8 +206,15 @@ class _Trainer:
             self.normalization = self.normalization.with_chunk_deltas(
                 ds.states[train_rows], ds.actions[action_rows], ~is_pad
             )
+        init = None
+        if cfg.init_from:  # fine-tuning: the starting policy's weights and its bounds (its tokens' meaning)
+            init = self._load_matching(Path(cfg.init_from).expanduser(), "init_from")
+            self.normalization = init.normalization
         torch.manual_seed(mix_seed(cfg.seed, 0x1417))
         self.model: nn.Module = make_policy(cfg.policy, self.normalization, self.features).to(self.device)
+        if init is not None and resume_dir is None:
+            self.model.load_state_dict(init.state_dict())
+        del init
         self.model.train()
         self.amp_dtype = resolve_amp(cfg.amp, self.device)
         self.lr = scaled_lr(cfg.lr, dist.world_size, cfg.lr_scaling)
@@ -299,8 +306,25 @@ class _Trainer:
         return DDP(self.model, device_ids=ids, find_unused_parameters=unused)
 
     # ------------------------------------------------------------------ resume
+    def _load_matching(self, ckpt: Path, what: str) -> Any:
+        """The policy saved at ``ckpt``, refused (one line) unless its policy config equals this run's and
+        its features fit the dataset."""
+        from vla.policies.checkpoint import load_policy
+
+        saved = load_policy(ckpt, device="cpu")
+        want, have = self.cfg.policy.to_dict(), saved.config.to_dict()
+        diff = [k for k in sorted(set(want) | set(have)) if want.get(k) != have.get(k)]
+        if diff:
+            k = diff[0]
+            raise ConfigError(
+                f"{what}: policy.{k}={want.get(k)!r} here but {have.get(k)!r} in {ckpt}; "
+                "use the same policy config or start a new run"
+            )
+        saved.features.check_matches(self.features, what=f"dataset {self.ds.root}")
+        return saved
+
     def _load_resume(self, ckpt: Path) -> int:
-        from vla.policies.checkpoint import load_policy, load_train_state, read_meta
+        from vla.policies.checkpoint import load_train_state, read_meta
 
         ckpt = ckpt.resolve()
         meta = read_meta(ckpt)
@@ -309,17 +333,7 @@ class _Trainer:
                 f"resume: {ckpt} holds policy={meta.get('policy')} "
                 f"but this run has policy={self.cfg.policy_name}"
             )
-        saved = load_policy(ckpt, device="cpu")
-        want, have = self.cfg.policy.to_dict(), saved.config.to_dict()
-        diff = [k for k in sorted(set(want) | set(have)) if want.get(k) != have.get(k)]
-        if diff:
-            k = diff[0]
-            raise ConfigError(
-                f"resume: policy.{k}={want.get(k)!r} here but {have.get(k)!r} in {ckpt}; "
-                "resume with the same policy "
-                "config or start a new run"
-            )
-        saved.features.check_matches(self.features, what=f"dataset {self.ds.root}")
+        saved = self._load_matching(ckpt, "resume")
         state = load_train_state(ckpt)
         if state is None:
             raise DataError(

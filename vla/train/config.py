@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from omegaconf import MISSING
@@ -36,6 +37,9 @@ class TrainConfig:
         follows: ``none`` (use ``lr`` as given), ``linear`` (``lr * N``) or ``sqrt`` (``lr * sqrt(N)``,
         usually the safer choice for AdamW). Halving batch_size with N=2 keeps the single-process
         effective batch and learning rate.
+    init_from: fine-tune: start from the weights of this checkpoint (a step, checkpoints or run dir) of the
+        same policy config, keeping its action and state bounds (the meaning of its tokens) in place of
+        the dataset's; the optimizer, schedule and update count start afresh. None: a fresh init.
     seed: seeds the model init, the episode split, the batch stream and augmentation: the frames of
         update s are a pure function of (seed, s).
     lr, weight_decay, warmup_steps, min_lr_ratio: AdamW (decay on weight matrices only) with linear
@@ -97,6 +101,7 @@ class TrainConfig:
     augment: AugmentConfig = field(default_factory=AugmentConfig)
     wandb: WandbConfig = field(default_factory=WandbConfig)
     cache_dir: str | None = None
+    init_from: str | None = None
     resume: bool = False
     overwrite: bool = False
     progress: bool = True
@@ -144,6 +149,10 @@ class TrainConfig:
         for name in ("dataset", "out"):
             if not isinstance(getattr(self, name), str) or not getattr(self, name):
                 raise ConfigError(f"{name}= is required: pass {name}=<dir>")
+        if self.init_from is not None and not Path(str(self.init_from)).expanduser().exists():
+            raise ConfigError(
+                f"init_from={self.init_from} does not exist: pass a checkpoint dir of `vla train` or drop it"
+            )
         from vla.policies.config import PolicyConfig
         from vla.policies.factory import policy_config_from_dict
 

@@ -1,0 +1,67 @@
+# @package _global_
+# Issue 5 on CPU, multi-task: one DAgger round on the best policy, tiny_film_multi300_2core (59/500 with
+# the temporal ensemble). scripts/probe_drift.py showed what fails: rolled out, the policy leaves the
+# expert's joint path (0.12-0.18 rad from step 60 on) into states that no demonstration visits, DART's
+# random perturbations included, and it knocks objects over or misses the grasp there.
+# DAgger (Ross et al. 2011) labels the states the policy itself reaches: `vla collect driver.checkpoint=`
+# lets the trained policy drive each episode (ensemble m=0.1, as it is evaluated) until a handover time
+# uniform in [0.5, 5.0] s, drawn from the episode seed, after which the expert drives to the end; the
+# expert labels every frame from the measured state (vla.rollout.driver). Episodes the expert cannot
+# finish from where the policy left them are dropped by convert, as failed demonstrations are.
+#   vla pipeline experiment=tiny_film_multi300_2core only=[train]      (the driving checkpoint, if absent)
+#   vla pipeline experiment=tiny_film_multi300_dagger
+# Collect: task=all, 500 episodes on seeds 2000.. (disjoint from the training demos' 0..999 and the test
+# seeds 100000..), 64 px. Convert: those alone. Train: fine-tune tiny_film_multi300_2core's 018000
+# (`init_from`: its weights and its action bounds) on the DAgger dataset, the same policy config, lr
+# 1e-4 (a third of the base run's peak) with 100 warm-up updates and cosine decay over 6,000 updates,
+# batch 64, threads=2. Eval: as tiny_film_multi300_2core's ensemble eval, on the same test seeds.
+# Planned in session 25, before it ran; the base run's 53.3 min plus this fine-tune exceed the issue's
+# 60 minutes of training, which the note will say.
+name: tiny_film_multi300_dagger
+root: data/experiments/tiny_film_multi300_dagger
+stages:
+  - collect:
+      task: all
+      episodes: 500
+      seed: 2000
+      workers: 2
+      sim.image_size: 64
+      driver.checkpoint: data/experiments/tiny_film_multi300_2core/tiny_tokens_film/checkpoints/018000
+      driver.handover: [0.5, 5.0]
+      out: ${root}/episodes
+  - convert:
+      raw:
+        - ${root}/episodes
+      out: ${root}/lerobot
+      repo_id: local/tiny_film_multi300_dagger
+      seed: 0
+  - train:
+      policy: tiny
+      policy.head: tokens
+      policy.language: minilm
+      policy.aux_target_weight: 1.0
+      policy.aux_language: false
+      policy.film: true
+      init_from: data/experiments/tiny_film_multi300_2core/tiny_tokens_film/checkpoints/018000
+      dataset: ${root}/lerobot
+      out: ${root}/tiny_tokens_film
+      steps: 6000
+      lr: 1.0e-4
+      warmup_steps: 100
+      batch_size: 64
+      val_episodes: 25
+      val_every: 2000
+      save_every: 2000
+      threads: 2
+      seed: 0
+  - eval:
+      checkpoint: ${root}/tiny_tokens_film
+      task: all
+      condition: nominal
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/nominal_ensemble0.1
