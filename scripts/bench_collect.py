@@ -29,16 +29,9 @@ setup()
 
 
 def compose(overrides: list[str]):
-    from hydra import compose as hydra_compose
-    from hydra import initialize_config_dir
-    from hydra.core.config_store import ConfigStore
+    from vla.config import compose_stage
 
-    from vla.config import CONFIG_DIR, to_object
-    from vla.stages import collect
-
-    ConfigStore.instance().store(name="collect_schema", node=collect.SCHEMA)
-    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base=None):
-        return to_object(hydra_compose("collect", overrides))
+    return compose_stage("collect", overrides)
 
 
 def collect_once(

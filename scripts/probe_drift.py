@@ -33,17 +33,9 @@ WAIST_LIMIT = 0.52
 
 def scene(task: str, image_size: int):
     """The ``vla eval`` scene configs (sim, robot, task, condition) for ``task``, composed by Hydra."""
-    from hydra import compose, initialize_config_dir
-    from hydra.core.config_store import ConfigStore
+    from vla.config import compose_stage
 
-    from vla.config import CONFIG_DIR, to_object
-    from vla.stages.eval import SCHEMA
-
-    ConfigStore.instance().store(name="eval_schema", node=SCHEMA)
-    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base=None, job_name="probe_drift"):
-        cfg = to_object(
-            compose(config_name="eval", overrides=[f"task={task}", f"sim.image_size={image_size}"])
-        )
+    cfg = compose_stage("eval", [f"task={task}", f"sim.image_size={image_size}"])
     return cfg.sim, cfg.robot, cfg.task, cfg.condition
 
 

@@ -105,18 +105,13 @@ def test_two_episodes_per_task_with_the_documented_schema(all_run: Path):
 
 def test_same_seed_gives_identical_actions_and_states(all_run: Path, tmp_path: Path):
     # episode 0 again, alone, in this process through the stage function: seed 0, pick_red_cup
-    from hydra import compose, initialize_config_dir
-    from hydra.core.config_store import ConfigStore
-
-    from vla.config import CONFIG_DIR, to_object
+    from vla.config import compose_stage
     from vla.stages import collect
 
-    ConfigStore.instance().store(name="collect_schema", node=collect.SCHEMA)
-    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base=None):
-        cfg = compose(
-            "collect", [*SMALL, "task=pick_red_cup", "episodes=1", f"out={tmp_path}", "progress=false"]
-        )
-    report = collect.run(to_object(cfg))
+    cfg = compose_stage(
+        "collect", [*SMALL, "task=pick_red_cup", "episodes=1", f"out={tmp_path}", "progress=false"]
+    )
+    report = collect.run(cfg)
     assert report["new"] == 1 and report["files"] == 1
     a_act, a_st = _frames(all_run / "episode_000000.hdf5")
     b_act, b_st = _frames(tmp_path / "episode_000000.hdf5")
@@ -254,18 +249,13 @@ def test_dart_noise_records_executed_actions_apart_from_the_labels(tmp_path: Pat
 def test_config_hash_covers_collisions_only_when_changed():
     """``robot.collisions=model`` (the default) leaves the hash of runs collected before the option
     existed unchanged; ``limbs`` changes the physics, so it changes the hash (no resume across it)."""
-    from hydra import compose, initialize_config_dir
-    from hydra.core.config_store import ConfigStore
-
-    from vla.config import CONFIG_DIR, to_object
+    from vla.config import compose_stage
     from vla.stages import collect
 
-    ConfigStore.instance().store(name="collect_schema", node=collect.SCHEMA)
     fields = {}
-    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base=None):
-        for mode in ("model", "limbs"):
-            cfg = to_object(compose("collect", [*SMALL, f"robot.collisions={mode}", "out=unused"]))
-            fields[mode] = collect.episode_config(cfg)
+    for mode in ("model", "limbs"):
+        cfg = compose_stage("collect", [*SMALL, f"robot.collisions={mode}", "out=unused"])
+        fields[mode] = collect.episode_config(cfg)
     assert "collisions" not in fields["model"]["robot"]
     assert fields["limbs"]["robot"]["collisions"] == "limbs"
     assert collect.config_hash(fields["model"]) != collect.config_hash(fields["limbs"])

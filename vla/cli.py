@@ -113,18 +113,14 @@ def hydra_error_line(ex: BaseException, stage: str) -> str:
 def validate(stage: str, schema: type, overrides: list[str], multirun: bool) -> None:
     """Compose the config once with Hydra's compose API and build its dataclass (any error: one line,
     exit 2)."""
-    from hydra import compose, initialize_config_dir
-
-    from vla.config import CONFIG_DIR, to_object
+    from vla.config import compose_stage
     from vla.errors import VLAError
 
     user = [o for o in overrides if not o.lstrip("+~").startswith(("hydra.", "hydra/"))]
     try:
         if multirun:
             user = _first_of_sweeps(user)
-        with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base=None, job_name=stage):
-            cfg = compose(config_name=stage, overrides=user)
-        to_object(cfg)
+        compose_stage(stage, user)
     except VLAError as ex:
         _fail(str(ex))
     except Exception as ex:  # Hydra / OmegaConf composition errors
