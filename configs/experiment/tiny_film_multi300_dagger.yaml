@@ -17,6 +17,19 @@
 # batch 64, threads=2. Eval: as tiny_film_multi300_2core's ensemble eval, on the same test seeds.
 # Planned in session 25, before it ran; the base run's 53.3 min plus this fine-tune exceed the issue's
 # 60 minutes of training, which the note will say.
+# Measured (session 25, 2-core machine, nothing else running):
+#   collect 500 episodes in 15.4 min (32.5 episodes/min with the policy driving); the expert finished 437
+#   (cup 87, box 100, bottle 70, move cup 82, move box 98 of 100); the policy drove 83 steps (2.8 s) per
+#   episode on average, a quarter of the kept frames (33,242 of 132,181), its targets 0.017 rad from the
+#   expert's labels there on average. Convert 13.1 min. Fine-tune 6,000 updates in 13.9 min (7.2 updates/s,
+#   plus 1 min building the frame cache); validation on its own 25 held-out DAgger episodes: CE 0.977,
+#   target error 1.97 cm. Training in all: 53.3 + 13.9 = 67.2 min, over the issue's 60.
+#   Closed loop, ensemble m=0.1, the 500 test episodes:
+#     25/500 (5.0%, CI 3.4-7.3%; box 22, cup 1, move cup 1, move box 1, bottle 0) against the base's 59/500;
+#     no_grasp 394 (318), knocked_over 60 (70); the target touched in 223 episodes (295), grasped in 31 (92).
+#   Held-out action error on the base dataset's 50 held-out episodes (scripts/probe_action_error.py):
+#     0.0224 rad against the base's 0.0218 (right arm 0.0590 against 0.0550, waist 0.0575 against 0.0594).
+#   One DAgger round, fine-tuned on the new episodes alone, makes the policy worse.
 name: tiny_film_multi300_dagger
 root: data/experiments/tiny_film_multi300_dagger
 stages:

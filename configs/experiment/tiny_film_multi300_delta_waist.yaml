@@ -31,6 +31,16 @@
 #     executor.m=0.1 out=data/experiments/tiny_film_multi300_delta_waist/eval/nominal_ensemble0.1_009000_150
 #   (and checkpoint=data/experiments/tiny_film_multi300_2core/tiny_tokens_film/checkpoints/009000,
 #    out=data/experiments/tiny_film_multi300_2core/eval/nominal_ensemble0.1_009000_150, at the same time)
+# Session 25: the remaining 9,000 updates (`vla pipeline experiment=tiny_film_multi300_delta_waist
+# only=[train]` resumed the run), 31.2 min (64.6 min of training in all); validation CE 1.385, target error
+# 2.12 cm. Closed loop with the ensemble on the same 150 test episodes, nothing else running:
+#   0/150 (CI 0.0-2.5%; no_grasp 123, knocked_over 22, stopped_short 4, timeout 1; touched 53, grasped 3)
+#   against tiny_film_multi300_2core's 018000 on the same episodes (the first 150 of its 500-episode
+#   eval): 19/150 (touched 95, grasped 27). Keeping the waist absolute does not rescue delta tokens; the
+#   500-episode evals below were not run.
+#   vla eval checkpoint=data/experiments/tiny_film_multi300_delta_waist/tiny_tokens_film task=all
+#     condition=nominal episodes=150 seed=100000 workers=2 sim.image_size=64 executor=ensemble
+#     executor.m=0.1 out=data/experiments/tiny_film_multi300_delta_waist/eval/nominal_ensemble0.1_150
 name: tiny_film_multi300_delta_waist
 root: data/experiments/tiny_film_multi300_delta_waist
 stages:
