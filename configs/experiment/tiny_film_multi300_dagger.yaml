@@ -29,7 +29,16 @@
 #     no_grasp 394 (318), knocked_over 60 (70); the target touched in 223 episodes (295), grasped in 31 (92).
 #   Held-out action error on the base dataset's 50 held-out episodes (scripts/probe_action_error.py):
 #     0.0224 rad against the base's 0.0218 (right arm 0.0590 against 0.0550, waist 0.0575 against 0.0594).
-#   One DAgger round, fine-tuned on the new episodes alone, makes the policy worse.
+#   One DAgger round, fine-tuned on the new episodes alone, makes the policy worse; the same fine-tune on
+#   the expert demonstrations does not (tiny_film_multi300_dagger_control: 20/150 against the base's 19/150
+#   and this run's 5/150 on the first 150 test episodes; 2/150 at this run's 2,000 updates).
+#   A likely reason, measured on the DAgger episodes: a chunk's labels a_t..a_t+9 in the driven frames are
+#   the expert's one-step corrections from the states the policy itself went on to reach, so they follow
+#   the policy's own path (over 9 steps the label's motion correlates 0.80 with the executed motion on the
+#   waist and right arm; a_t+9 is 0.058 rad from the executed target at t+9) rather than the expert's
+#   chunk from s_t. A chunked policy trained on them partly learns to repeat itself. Labelling each
+#   driven frame with the expert's own k-step continuation from that state (a copy of the simulation
+#   run forward under the expert) is the fix to try next.
 name: tiny_film_multi300_dagger
 root: data/experiments/tiny_film_multi300_dagger
 stages:
