@@ -44,9 +44,13 @@ def _episode(env, checkpoint: Path, handover: float, seed: int = 3):
     return run_episode(env, expert, RecedingExecutor(None), seed, record=True, max_steps=STEPS, driver=driver)
 
 
-def test_the_policy_drives_until_the_handover_and_the_expert_labels_every_step(env, checkpoint):
+def _expert_alone(env, seed: int = 3):
     from vla.expert.policy import ExpertPolicy
 
+    return run_episode(env, ExpertPolicy(env), RecedingExecutor(None), seed, record=True, max_steps=STEPS)
+
+
+def test_the_policy_drives_until_the_handover_and_the_expert_labels_every_step(env, checkpoint):
     r = _episode(env, checkpoint, handover=0.5)  # 15 control steps at 30 Hz
     assert r.driven_steps == 15 and r.steps == STEPS
     ex, labels = r.executed_actions, r.actions
@@ -55,7 +59,7 @@ def test_the_policy_drives_until_the_handover_and_the_expert_labels_every_step(e
     assert np.abs(ex[:15] - labels[:15]).max() > 0.05
     np.testing.assert_array_equal(ex[15:], labels[15:])
     # the robot went where the policy sent it: the expert alone from the same seed visits other states
-    alone = run_episode(env, ExpertPolicy(env), RecedingExecutor(None), 3, record=True, max_steps=STEPS)
+    alone = _expert_alone(env)
     assert alone.executed_actions is None and alone.driven_steps == 0
     np.testing.assert_array_equal(alone.states[0], r.states[0])
     assert np.abs(alone.states[15] - r.states[15]).max() > 0.01
@@ -68,10 +72,8 @@ def test_the_policy_drives_until_the_handover_and_the_expert_labels_every_step(e
 
 
 def test_handover_at_zero_is_the_expert_alone(env, checkpoint):
-    from vla.expert.policy import ExpertPolicy
-
     r = _episode(env, checkpoint, handover=0.0)
-    alone = run_episode(env, ExpertPolicy(env), RecedingExecutor(None), 3, record=True, max_steps=STEPS)
+    alone = _expert_alone(env)
     assert r.driven_steps == 0
     np.testing.assert_array_equal(r.executed_actions, alone.actions)
     np.testing.assert_array_equal(r.states, alone.states)

@@ -197,19 +197,20 @@ class _Trainer:
         self.val_rows = eval_rows(ds.frames_of(self.val_eps), cfg.val_samples)
 
         # Model, optimizer, schedule.
-        self.normalization = Normalization.from_stats(
-            ds.stats, action_norm=cfg.action_norm, source=str(dataset / "meta" / "stats.json")
-        )
-        if cfg.policy.action_frame == "delta":  # bounds of a_k - s over the training chunks
-            train_rows = ds.frames_of(self.train_eps)
-            action_rows, is_pad = ds.chunk_indices(train_rows)
-            self.normalization = self.normalization.with_chunk_deltas(
-                ds.states[train_rows], ds.actions[action_rows], ~is_pad
-            )
         init = None
         if cfg.init_from:  # fine-tuning: the starting policy's weights and its bounds (its tokens' meaning)
             init = self._load_matching(Path(cfg.init_from).expanduser(), "init_from")
             self.normalization = init.normalization
+        else:
+            self.normalization = Normalization.from_stats(
+                ds.stats, action_norm=cfg.action_norm, source=str(dataset / "meta" / "stats.json")
+            )
+            if cfg.policy.action_frame == "delta":  # bounds of a_k - s over the training chunks
+                train_rows = ds.frames_of(self.train_eps)
+                action_rows, is_pad = ds.chunk_indices(train_rows)
+                self.normalization = self.normalization.with_chunk_deltas(
+                    ds.states[train_rows], ds.actions[action_rows], ~is_pad
+                )
         torch.manual_seed(mix_seed(cfg.seed, 0x1417))
         self.model: nn.Module = make_policy(cfg.policy, self.normalization, self.features).to(self.device)
         if init is not None and resume_dir is None:
