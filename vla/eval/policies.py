@@ -112,6 +112,16 @@ class PolicyLoader:
             return self._build_lerobot()
         return self._build_vla()
 
+    def load_fitting(self, cameras: list[str], image_size: int, robot: str, fps: float) -> LoadedPolicy:
+        """Load the policy eagerly (no traced graph: its features are all this reads) and refuse it with
+        :func:`check_fits` unless it fits a scene with these cameras, ``image_size`` pixels, ``robot`` and
+        ``fps`` Hz: the fail-fast check a stage runs in its own process before its workers load it."""
+        import dataclasses
+
+        loaded = dataclasses.replace(self, jit=False).load()
+        check_fits(loaded, cameras, image_size, robot, fps)
+        return loaded
+
     def _build_vla(self) -> LoadedPolicy:
         import torch
 

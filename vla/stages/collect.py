@@ -140,11 +140,9 @@ def driver_fields(cfg: CollectConfig) -> dict[str, Any]:
     """The driver's part of the episode config: its settings and a digest of its checkpoint's files (new
     weights at the same path are a different run). Loads ``driver.checkpoint`` once and refuses it (one
     line) unless it fits the scene's cameras, image size, dims, robot and control rate."""
-    from vla.eval.policies import check_fits
-
     d = cfg.driver
-    loaded = dataclasses.replace(driver_loader(cfg), jit=False).load()
-    check_fits(loaded, list(cfg.sim.cameras), cfg.sim.image_size, cfg.robot.name, 1.0 / cfg.sim.control_dt)
+    fps = 1.0 / cfg.sim.control_dt
+    loaded = driver_loader(cfg).load_fitting(list(cfg.sim.cameras), cfg.sim.image_size, cfg.robot.name, fps)
     source = Path(loaded.source)
     digest = hashlib.sha256()
     for f in sorted(p for p in source.iterdir() if p.is_file() and not p.name.startswith("train_state")):

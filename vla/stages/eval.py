@@ -173,7 +173,7 @@ def evaluate(cfg: EvalConfig) -> dict[str, Any]:
     """Run the evaluation ``cfg`` describes and write its run directory; returns metrics.json's dict."""
     from vla.data.atomic import atomic_dir
     from vla.eval.harness import build_metrics, record_from_result, video_indices, write_run_files
-    from vla.eval.policies import PolicyLoader, check_fits
+    from vla.eval.policies import PolicyLoader
     from vla.rollout.workers import EpisodeJob, PolicySpec, RolloutSpec, run_jobs
     from vla.sim.tasks import FAILURE_MODES, expand_tasks, task_for_episode
     from vla.stages.collect import shard_indices
@@ -195,8 +195,7 @@ def evaluate(cfg: EvalConfig) -> dict[str, Any]:
     if cfg.checkpoint != "expert":
         # fail fast, in this process, on a checkpoint that does not fit (its features are all the check
         # reads: the traced graph is built, and checked, where the episodes run)
-        loaded = dataclasses.replace(loader, jit=False).load()
-        check_fits(loaded, list(cfg.sim.cameras), cfg.sim.image_size, cfg.robot.name, fps)
+        loaded = loader.load_fitting(list(cfg.sim.cameras), cfg.sim.image_size, cfg.robot.name, fps)
         params, kind, source = loaded.params, loaded.kind, loaded.source
         del loaded
     tasks_by_index = [task_for_episode(cfg.task, i) for i in range(cfg.episodes)]
