@@ -102,7 +102,7 @@ def test_handover_times_are_drawn_per_episode_from_the_seed(checkpoint):
     d.reset(7)
     assert d.handover_step == first
     assert [cfg.applies_to(i) for i in range(4)] == [True] * 4
-    half = DriverConfig(checkpoint="x", episodes_fraction=0.5)
+    half = DriverConfig(checkpoint=str(checkpoint), episodes_fraction=0.5)
     assert abs(sum(half.applies_to(i) for i in range(100)) - 50) <= 1  # balanced (low discrepancy)
     assert not DriverConfig().enabled and not DriverConfig().applies_to(0)
 
@@ -115,8 +115,10 @@ def test_handover_times_are_drawn_per_episode_from_the_seed(checkpoint):
         ({"handover": [1.0]}, "driver.handover"),
         ({"handover": [0.0, float("nan")]}, "driver.handover"),
         ({"episodes_fraction": 1.5}, "driver.episodes_fraction"),
+        ({"checkpoint": "expert"}, "the expert already labels"),
+        ({"checkpoint": "/nonexistent/run"}, "driver.checkpoint=/nonexistent/run does not exist"),
     ],
 )
-def test_bad_driver_configs_are_refused(kwargs, needle):
+def test_bad_driver_configs_are_refused(kwargs, needle, checkpoint):
     with pytest.raises(ConfigError, match=needle):
-        DriverConfig(checkpoint="x", **kwargs)
+        DriverConfig(**{"checkpoint": str(checkpoint), **kwargs})

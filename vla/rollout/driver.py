@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -55,6 +56,16 @@ class DriverConfig:
         self.handover = [float(v) for v in h]
         if not (0.0 <= self.episodes_fraction <= 1.0):
             raise ConfigError(f"driver.episodes_fraction must be in [0, 1], got {self.episodes_fraction}")
+        ckpt = str(self.checkpoint).strip()
+        if ckpt == "expert":
+            raise ConfigError(
+                "driver.checkpoint=expert: the expert already labels every step; pass a trained checkpoint"
+            )
+        if ckpt and not Path(ckpt).expanduser().exists():
+            raise ConfigError(
+                f"driver.checkpoint={ckpt} does not exist: pass a `vla train` run or checkpoint dir "
+                "(or a lerobot pretrained_model dir with driver.policy_format=lerobot)"
+            )
 
     @property
     def enabled(self) -> bool:
