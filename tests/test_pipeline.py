@@ -114,6 +114,8 @@ def test_committed_experiments_compose(tmp_path):
                 args["checkpoint"] = str(token_ckpt)
             if run.stage == "train" and "init_from" in args:  # a fine-tune's start: likewise
                 args["init_from"] = str(token_ckpt)
+            if run.stage == "collect" and "driver.checkpoint" in args:  # DAgger's driving policy: likewise
+                args["driver.checkpoint"] = str(token_ckpt)
             module = importlib.import_module(STAGES[run.stage])
             ConfigStore.instance().store(name=f"{run.stage}_schema", node=module.SCHEMA)
             validate(run.stage, module.SCHEMA, to_overrides(args), multirun=False)  # SystemExit(2) on error
