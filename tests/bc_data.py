@@ -41,11 +41,13 @@ def converted_dataset(
     seed: int = 0,
     images: str = "video",
     target_xy: bool = False,
+    driven: list[int] | None = None,
 ) -> Path:
     """``<root>/raw`` HDF5 episodes -> ``<root>/dataset`` (``vla.data.lerobot.convert``); returns it.
 
     ``target_xy``: the episodes are ``pick_red_cup`` ones whose randomization places the cup at
-    ``target_of(i)``, so the dataset carries the ``aux.target_xy`` label."""
+    ``target_of(i)``, so the dataset carries the ``aux.target_xy`` label. ``driven``: episode i's
+    ``driven_steps`` (DAgger episodes, with ``executed_action`` = the action shifted by 0.01 rad)."""
     from vla.data.episodes import Episode, episode_path, write_episode
     from vla.data.lerobot import convert
 
@@ -66,6 +68,8 @@ def converted_dataset(
             state=arr["state"],
             images={"head": arr["head"], "wrist": arr["wrist"]},
             episode_index=i,
+            executed_action=arr["action"] + np.float32(0.01) if driven else None,
+            driven_steps=driven[i] if driven else 0,
         )
         write_episode(episode_path(raw, i), ep)
     out = root / "dataset"

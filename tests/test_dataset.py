@@ -118,6 +118,48 @@ def test_png_image_datasets_are_cached_too(tmp_path):
     np.testing.assert_array_equal(ds.frames["wrist"][5:10], ep.images["wrist"].transpose(0, 3, 1, 2))
 
 
+def test_driven_frames_train_only_their_first_chunk_step(tmp_path, ds):
+    """DAgger episodes (``driven_steps``) give the per-frame ``aux.driven`` label; with
+    ``driven_chunk="first"`` steps 1.. of a driven frame's chunk are flagged as padding (the loss skips
+    them), while expert frames keep their whole chunk; ``"all"`` flags only the steps past the end."""
+    from vla.data.episodes import list_episodes, read_episode
+    from vla.data.lerobot import verify
+    from vla.keys import DRIVEN
+
+    root = converted_dataset(tmp_path, episodes=3, frames=[9, 7, 8], size=24, driven=[4, 0, 8])
+    info = json.loads((root / "meta" / "info.json").read_text())
+    assert info["features"][DRIVEN] == {"dtype": "bool", "shape": [1], "names": None}
+    first = ChunkDataset(root, chunk_size=3, cache_dir=tmp_path / "cache", progress=False)
+    want = np.concatenate([np.arange(9) < 4, np.zeros(7, bool), np.arange(8) < 8])
+    np.testing.assert_array_equal(first.driven, want)
+    rows = [0, 3, 4, 7, 8, 9, 15, 16, 23]
+    pad = first.get_batch(rows)["action_is_pad"].numpy()
+    np.testing.assert_array_equal(
+        pad,
+        [[0, 1, 1], [0, 1, 1], [0, 0, 0], [0, 0, 1], [0, 1, 1], [0, 0, 0], [0, 1, 1], [0, 1, 1], [0, 1, 1]],
+    )
+    every = ChunkDataset(root, chunk_size=3, cache_dir=tmp_path / "cache", progress=False, driven_chunk="all")
+    np.testing.assert_array_equal(
+        every.get_batch(rows)["action_is_pad"].numpy(),
+        [[0, 0, 0], [0, 0, 0], [0, 0, 0], [0, 0, 1], [0, 1, 1], [0, 0, 0], [0, 1, 1], [0, 0, 0], [0, 1, 1]],
+    )
+    np.testing.assert_array_equal(first.actions, every.actions)  # the labels themselves are unchanged
+    expected = []
+    for src in list_episodes(tmp_path / "raw"):
+        ep = read_episode(src)
+        expected.append(
+            {"source": src, "state": ep.state, "action": ep.action, "instruction": ep.instruction,
+             "probe": {}, "driven_steps": ep.driven_steps}
+        )  # fmt: skip
+    verify(root, "local/test", expected, "video")
+    expected[0]["driven_steps"] = 5
+    with pytest.raises(DataError, match="episode 0 aux.driven differs"):
+        verify(root, "local/test", expected, "video")
+    with pytest.raises(ConfigError, match="driven_chunk='last' is invalid"):
+        ChunkDataset(root, chunk_size=3, cache_dir=tmp_path / "cache", driven_chunk="last")
+    assert ds.driven is None and DRIVEN not in ds.info["features"]  # expert-only data: no label
+
+
 def test_normalization_from_dataset_statistics(ds, dataset_dir):
     from vla.policies.normalize import Normalization
 

@@ -324,6 +324,7 @@ def test_cli_config_errors_and_composed_config(tmp_path):
     assert "name: token" in res.stdout and "chunk_size: 4" in res.stdout
     for bad, needle in (
         ("amp=fp8", "amp='fp8' is invalid"),
+        ("driven_chunk=last", "driven_chunk='last' is invalid: expected first | all"),
         ("policy.chunk_size=5", "policy.chunk_size=5 disagrees with chunk_size=10"),
         ("wandb.mode=loud", "wandb.mode='loud'"),
         ("policy=nope", "policy"),

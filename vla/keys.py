@@ -19,6 +19,11 @@ TARGET_XY = "aux.target_xy"
 the episode's ``randomization`` (the same in every frame of an episode). A training label (the auxiliary
 localization loss, ``policy.aux_target_weight``), never a policy input: not an ``observation.*`` key, so
 LeRobot's policies skip it too."""
+DRIVEN = "aux.driven"
+"""Whether a trained policy drove the episode up to this frame (DAgger collection, the HDF5 attribute
+``driven_steps``), bool (1,). There ``action`` is the expert's correction from a state the policy reached,
+so the frame's later chunk steps a_t+1.. are the expert's answers along the policy's path, not the
+expert's own continuation from s_t (``vla train driven_chunk``). A training label, never a policy input."""
 TASK_FEATURES = "task.features"
 """Internal batch key, never stored: the language encoder's output for the batch's instructions, float32
 (B, encoder out_dim). A policy given it skips encoding ``task`` (the traced inference graph of

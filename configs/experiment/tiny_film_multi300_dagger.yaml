@@ -65,6 +65,7 @@ stages:
       policy.aux_language: false
       policy.film: true
       init_from: data/experiments/tiny_film_multi300_2core/tiny_tokens_film/checkpoints/018000
+      driven_chunk: all    # as it ran in session 25, before convert wrote aux.driven (the default is first)
       dataset: ${root}/lerobot
       out: ${root}/tiny_tokens_film
       steps: 6000

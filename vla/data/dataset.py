@@ -13,7 +13,11 @@ per step:
 
 A batch is built by numpy indexing: frame t of an episode holds the observation at control step t and
 the chunk target is ``action[t : t + k]``; steps past the episode end repeat its last action and are
-flagged in ``action_is_pad`` (as lerobot does). Batches follow the policy batch contract (``vla.keys``):
+flagged in ``action_is_pad`` (as lerobot does). In frames a trained policy drove (``aux.driven``, DAgger
+data) only step 0 of the chunk is the expert's answer to that frame's state; with ``driven_chunk="first"``
+steps 1.. of such frames are flagged in ``action_is_pad`` too, so the loss skips them.
+
+Batches follow the policy batch contract (``vla.keys``):
 images uint8 (B, 3, H, W) RGB, ``observation.state`` float32 (B, 31) and ``action`` float32 (B, k, 31)
 in radians (raw, unnormalized: the policy normalizes inside), ``action_is_pad`` bool (B, k), ``task``
 list[str].
@@ -40,10 +44,13 @@ import torch
 from vla.data.atomic import atomic_file, atomic_write_json
 from vla.data.lerobot import table_column
 from vla.errors import ConfigError, DataError
-from vla.keys import ACTION, OBS_STATE, TARGET_XY, TASK
+from vla.keys import ACTION, DRIVEN, OBS_STATE, TARGET_XY, TASK
 
 CACHE_FORMAT = 1
 """Bump when the cache layout changes: old caches are then ignored (they live under another key)."""
+
+DRIVEN_CHUNKS = ("first", "all")
+"""``driven_chunk`` choices: which chunk steps of a policy-driven frame are training targets."""
 
 CACHE_DIRNAME = ".vla_cache"
 TIMESTAMP_TOLERANCE_S = 1e-4
@@ -108,11 +115,16 @@ class ChunkDataset:
       repo_id: the LeRobot repo id (default: the one ``vla convert`` recorded, else ``local/<folder>``).
       progress: show a rich progress bar while building the cache.
       build_cache: if False, a missing cache raises ``DataError`` instead of being built (DDP ranks > 0).
+      driven_chunk: in frames a trained policy drove (``aux.driven``): ``"first"`` keeps chunk step 0 as
+        the only target (the later steps are flagged in ``action_is_pad``), ``"all"`` keeps every step.
+        The labels a_t+1.. of a driven frame are the expert's answers along the policy's own path, not
+        its continuation from s_t. No effect on datasets without ``aux.driven``.
 
     Attributes (N = frames, E = episodes): ``states``/``actions`` float32 (N, 31) radians,
     ``episode_index``/``frame_index``/``task_index`` int64 (N,), ``episode_from``/``episode_to`` int64 (E,)
     (row range of each episode), ``episode_end`` int64 (N,) (exclusive end row of the frame's episode),
     ``target_xy`` float32 (N, 2) metres (the ``aux.target_xy`` label; None when the dataset has none),
+    ``driven`` bool (N,) (the ``aux.driven`` label; None when the dataset has none),
     ``tasks`` list[str], ``frames`` {camera: uint8 (N, 3, H, W) memmap}, ``fps``, ``info``, ``stats``.
     """
 
@@ -125,9 +137,15 @@ class ChunkDataset:
         repo_id: str | None = None,
         progress: bool = True,
         build_cache: bool = True,
+        driven_chunk: str = "first",
     ):
         if chunk_size < 1:
             raise ConfigError(f"chunk_size={chunk_size} must be >= 1")
+        if driven_chunk not in DRIVEN_CHUNKS:
+            raise ConfigError(
+                f"driven_chunk={driven_chunk!r} is invalid: expected {' | '.join(DRIVEN_CHUNKS)}"
+            )
+        self.driven_chunk = driven_chunk
         self.root = Path(root).expanduser().resolve()
         self.chunk_size = int(chunk_size)
         self.repo_id = repo_id
@@ -184,6 +202,9 @@ class ChunkDataset:
         if TARGET_XY in self.info["features"]:
             self.target_xy = table_column(table, TARGET_XY).astype(np.float32).reshape(n, 2)
             checked.append((TARGET_XY, self.target_xy))
+        self.driven: np.ndarray | None = None
+        if DRIVEN in self.info["features"]:
+            self.driven = table_column(table, DRIVEN).astype(bool).reshape(n)
         for name, arr in checked:
             if not np.isfinite(arr).all():
                 bad = int(np.argwhere(~np.isfinite(arr))[0, 0])
@@ -243,11 +264,18 @@ class ChunkDataset:
 
     # ------------------------------------------------------------------ batches
     def chunk_indices(self, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(action rows (B, k), is_pad (B, k)) for chunk targets starting at ``rows``."""
+        """(action rows (B, k), is_pad (B, k)) for chunk targets starting at ``rows``.
+
+        is_pad flags the steps past the episode end and, with ``driven_chunk="first"``, steps 1.. of
+        policy-driven frames (their labels are not the expert's chunk from that frame's state).
+        """
         rows = np.asarray(rows, dtype=np.int64)
-        steps = rows[:, None] + np.arange(self.chunk_size)[None, :]
+        offsets = np.arange(self.chunk_size)[None, :]
+        steps = rows[:, None] + offsets
         end = self.episode_end[rows][:, None]
         is_pad = steps >= end
+        if self.driven is not None and self.driven_chunk == "first":
+            is_pad |= self.driven[rows][:, None] & (offsets > 0)
         return np.minimum(steps, end - 1), is_pad
 
     def get_batch(self, rows: np.ndarray | Sequence[int]) -> dict[str, Any]:

@@ -27,7 +27,7 @@ import numpy as np
 from vla.data.atomic import atomic_dir
 from vla.data.episodes import Episode, list_episodes, read_episode
 from vla.errors import ConfigError, DataError
-from vla.keys import ACTION, ACTION_DIM, CAMERAS, OBS_STATE, STATE_DIM, TARGET_XY, TASK
+from vla.keys import ACTION, ACTION_DIM, CAMERAS, DRIVEN, OBS_STATE, STATE_DIM, TARGET_XY, TASK
 
 ImageMode = Literal["video", "png"]
 
@@ -98,9 +98,11 @@ def features_for(
     joint_names: Sequence[str],
     images: ImageMode,
     target_xy: bool = False,
+    driven: bool = False,
 ) -> dict[str, dict]:
     """The LeRobot feature spec: two cameras (video or image), state and action (float32, 31 named joints),
-    and with ``target_xy`` the training label ``aux.target_xy`` (float32 (2,), world x, y in metres)."""
+    with ``target_xy`` the training label ``aux.target_xy`` (float32 (2,), world x, y in metres), and with
+    ``driven`` the DAgger label ``aux.driven`` (bool (1,): a trained policy drove up to this frame)."""
     dtype = "video" if images == "video" else "image"
     feats: dict[str, dict] = {}
     for cam in CAMERAS:
@@ -114,6 +116,8 @@ def features_for(
     feats[ACTION] = {"dtype": "float32", "shape": (ACTION_DIM,), "names": names}
     if target_xy:
         feats[TARGET_XY] = {"dtype": "float32", "shape": (2,), "names": ["x", "y"]}
+    if driven:
+        feats[DRIVEN] = {"dtype": "bool", "shape": (1,), "names": None}
     return feats
 
 
@@ -315,6 +319,7 @@ def verify(
     target_col = (
         table_column(table, TARGET_XY).astype(np.float32, copy=False) if TARGET_XY in ds.features else None
     )
+    driven_col = table_column(table, DRIVEN).astype(bool).reshape(-1) if DRIVEN in ds.features else None
     for k, e in enumerate(expected):
         rows = np.flatnonzero(ep_col == k)
         src = e["source"]
@@ -333,6 +338,10 @@ def verify(
             or not np.array_equal(target_col[rows], np.broadcast_to(e["target_xy"], (len(rows), 2)))
         ):
             raise DataError(f"{root}: episode {k} {TARGET_XY} differs from the randomization of {src}")
+        if driven_col is not None and not np.array_equal(
+            driven_col[rows], np.arange(len(rows)) < e.get("driven_steps", 0)
+        ):
+            raise DataError(f"{root}: episode {k} {DRIVEN} differs from the driven_steps of {src}")
         tasks = ds.meta.episodes[k]["tasks"]
         if list(tasks) != [e["instruction"]]:
             raise DataError(
@@ -416,7 +425,9 @@ def convert(
     for p in plans:
         p.target_xy = target_start_xy(p.meta, targets[p.meta.task])
     with_target = all(p.target_xy is not None for p in plans)
-    features = features_for(shapes, joint_names, images, target_xy=with_target)
+    # the DAgger label, when a trained policy drove any kept episode (expert-only datasets stay as they were)
+    with_driven = any(p.meta.driven_steps > 0 for p in plans)
+    features = features_for(shapes, joint_names, images, target_xy=with_target, driven=with_driven)
     rgb_encoder = _rgb_encoder(vcodec, crf) if images == "video" else None
     max_len = max(p.meta.num_frames for p in plans)
 
@@ -499,7 +510,7 @@ def _write_episodes(
         t1 = time.perf_counter()
         timings["read"] += t1 - t0
         try:
-            _add_episode(ds, ep, plan.target_xy if TARGET_XY in ds.features else None)
+            _add_episode(ds, ep, plan.target_xy if TARGET_XY in ds.features else None, DRIVEN in ds.features)
             ds.save_episode()
             timings["write"] += time.perf_counter() - t1
         except (ValueError, RuntimeError, OSError) as e:
@@ -512,6 +523,7 @@ def _write_episodes(
                 "state": ep.state,
                 "action": ep.action,
                 "target_xy": plan.target_xy,
+                "driven_steps": ep.driven_steps,
                 "instruction": ep.instruction,
                 "probe": probe,
                 "seed": ep.seed,
@@ -525,8 +537,9 @@ def _write_episodes(
     return expected
 
 
-def _add_episode(ds: Any, ep: Episode, target: np.ndarray | None) -> None:
-    """Add ``ep``'s frames; ``target``: its ``aux.target_xy`` label (None when the dataset has none)."""
+def _add_episode(ds: Any, ep: Episode, target: np.ndarray | None, driven: bool = False) -> None:
+    """Add ``ep``'s frames; ``target``: its ``aux.target_xy`` label (None when the dataset has none);
+    ``driven``: write ``aux.driven`` (true in the first ``ep.driven_steps`` frames)."""
     for t in range(ep.num_frames):
         frame: dict[str, Any] = {image_key(c): ep.images[c][t] for c in CAMERAS}
         frame[OBS_STATE] = ep.state[t]
@@ -534,6 +547,8 @@ def _add_episode(ds: Any, ep: Episode, target: np.ndarray | None) -> None:
         frame[TASK] = ep.instruction
         if target is not None:
             frame[TARGET_XY] = target
+        if driven:
+            frame[DRIVEN] = np.array([t < ep.driven_steps], dtype=bool)
         ds.add_frame(frame)
 
 

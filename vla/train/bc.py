@@ -174,7 +174,12 @@ class _Trainer:
         resume_dir = self.ckpt_dir / "last" if cfg.resume and (self.ckpt_dir / "last").exists() else None
 
         # Data: rank 0 builds the frame cache, the others then map it.
-        kwargs = dict(chunk_size=cfg.chunk_size, cache_dir=cfg.cache_dir, repo_id=cfg.repo_id)
+        kwargs = dict(
+            chunk_size=cfg.chunk_size,
+            cache_dir=cfg.cache_dir,
+            repo_id=cfg.repo_id,
+            driven_chunk=cfg.driven_chunk,
+        )
         ds = self._main_first(
             lambda: ChunkDataset(dataset, cameras=cfg.policy.cameras, progress=cfg.progress, **kwargs),
             lambda: ChunkDataset(

@@ -9,7 +9,7 @@ from typing import Any
 
 from omegaconf import MISSING
 
-from vla.data.dataset import AugmentConfig
+from vla.data.dataset import DRIVEN_CHUNKS, AugmentConfig
 from vla.errors import ConfigError
 from vla.train.logging import WandbConfig
 from vla.train.optim import LR_SCALINGS
@@ -40,6 +40,9 @@ class TrainConfig:
     init_from: fine-tune: start from the weights of this checkpoint (a step, checkpoints or run dir) of the
         same policy config, keeping its action and state bounds (the meaning of its tokens) in place of
         the dataset's; the optimizer, schedule and update count start afresh. None: a fresh init.
+    driven_chunk: in DAgger frames a trained policy drove (the dataset's ``aux.driven``), ``first`` trains
+        only chunk step 0 (the expert's answer to that state; its later labels follow the policy's own
+        path) and ``all`` every step, as in expert frames. No effect on datasets without ``aux.driven``.
     seed: seeds the model init, the episode split, the batch stream and augmentation: the frames of
         update s are a pure function of (seed, s).
     lr, weight_decay, warmup_steps, min_lr_ratio: AdamW (decay on weight matrices only) with linear
@@ -102,6 +105,7 @@ class TrainConfig:
     wandb: WandbConfig = field(default_factory=WandbConfig)
     cache_dir: str | None = None
     init_from: str | None = None
+    driven_chunk: str = "first"
     resume: bool = False
     overwrite: bool = False
     progress: bool = True
@@ -141,6 +145,7 @@ class TrainConfig:
             ("amp", self.amp, AMP_MODES),
             ("lr_scaling", self.lr_scaling, LR_SCALINGS),
             ("action_norm", self.action_norm, ACTION_NORMS),
+            ("driven_chunk", self.driven_chunk, DRIVEN_CHUNKS),
         ):
             if value not in choices:
                 raise ConfigError(f"{name}={value!r} is invalid: expected {' | '.join(choices)}")
