@@ -1,0 +1,64 @@
+# @package _global_
+# Issue 5 on CPU, multi-task: the DAgger round of tiny_film_multi300_dagger done as DAgger prescribes,
+# with the two changes its result pointed to.
+# tiny_film_multi300_dagger fine-tuned tiny_film_multi300_2core (59/500) on the 437 DAgger episodes alone
+# and fell to 25/500; its control, the same fine-tune on the expert demonstrations, kept 20/150 against
+# 19/150, so the DAgger data did the harm. Two reasons, both fixed here:
+#   1. DAgger (Ross et al. 2011) trains on the aggregate of every round's data, not on the last round's
+#      alone: convert the expert demonstrations (tiny_aux_multi300's episodes_a and episodes_b) together
+#      with the DAgger episodes into one dataset.
+#   2. In the frames a policy drove, only the first step of a chunk's labels is the expert's answer to
+#      that frame's state; a_t+1.. are its answers along the policy's own path (over 9 steps their motion
+#      correlates 0.80 with the executed motion), so a chunked policy learns to repeat itself. convert now
+#      writes `aux.driven` per frame and `vla train driven_chunk=first` (the default) keeps only chunk step
+#      0 of those frames in the loss.
+#   vla pipeline experiment=tiny_aux_multi300 only=[collect]            (the expert demos, if absent)
+#   vla pipeline experiment=tiny_film_multi300_dagger only=[collect]    (the DAgger episodes, if absent)
+#   vla pipeline experiment=tiny_film_multi300_dagger_agg
+# Train: as tiny_film_multi300_dagger (init_from tiny_film_multi300_2core's 018000, 6,000 updates at lr
+# 1e-4, 100 warm-up updates, cosine, batch 64, threads=2), on the aggregate. Eval: the first 150 test
+# episodes, compared with the control's 20/150 and the base's 19/150; the 500-episode eval if it beats them.
+# Planned in session 26, before it ran; the base run's 53.3 min plus this fine-tune exceed the issue's
+# 60 minutes of training, which the note will say.
+name: tiny_film_multi300_dagger_agg
+root: data/experiments/tiny_film_multi300_dagger_agg
+stages:
+  - convert:
+      raw:
+        - data/experiments/tiny_aux_multi300/episodes_a
+        - data/experiments/tiny_aux_multi300/episodes_b
+        - data/experiments/tiny_film_multi300_dagger/episodes
+      out: ${root}/lerobot
+      repo_id: local/tiny_film_multi300_dagger_agg
+      seed: 0
+  - train:
+      policy: tiny
+      policy.head: tokens
+      policy.language: minilm
+      policy.aux_target_weight: 1.0
+      policy.aux_language: false
+      policy.film: true
+      init_from: data/experiments/tiny_film_multi300_2core/tiny_tokens_film/checkpoints/018000
+      driven_chunk: first
+      dataset: ${root}/lerobot
+      out: ${root}/tiny_tokens_film
+      steps: 6000
+      lr: 1.0e-4
+      warmup_steps: 100
+      batch_size: 64
+      val_episodes: 50
+      val_every: 2000
+      save_every: 2000
+      threads: 2
+      seed: 0
+  - eval:
+      checkpoint: ${root}/tiny_tokens_film
+      task: all
+      condition: nominal
+      episodes: 150
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/nominal_ensemble0.1_150
