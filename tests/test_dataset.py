@@ -14,6 +14,7 @@ from vla.data.dataset import (
     AugmentConfig,
     Augmenter,
     ChunkDataset,
+    ConcatChunkDataset,
     StepSampler,
     dataset_content_hash,
     eval_rows,
@@ -158,6 +159,49 @@ def test_driven_frames_train_only_their_first_chunk_step(tmp_path, ds):
     with pytest.raises(ConfigError, match="driven_chunk='last' is invalid"):
         ChunkDataset(root, chunk_size=3, cache_dir=tmp_path / "cache", driven_chunk="last")
     assert ds.driven is None and DRIVEN not in ds.info["features"]  # expert-only data: no label
+
+
+def test_datasets_concatenate_into_one(tmp_path, ds):
+    """``ConcatChunkDataset`` serves its parts' frames, chunks and tasks in order (episodes and rows
+    offset), ``aux.driven`` false where a part has none, and lerobot's aggregate of the statistics;
+    parts of another image size or chunk size are refused."""
+    from vla.keys import ACTION, OBS_STATE, TASK
+
+    root = converted_dataset(tmp_path / "b", episodes=2, frames=[7, 9], size=24, seed=3, driven=[3, 0])
+    part = ChunkDataset(root, chunk_size=K, cache_dir=tmp_path / "cache", progress=False)
+    both = ConcatChunkDataset([ds, part])
+    assert both.num_frames == 64 and both.num_episodes == 5 and both.roots == (ds.root, part.root)
+    assert both.episode_from.tolist() == [0, 16, 36, 48, 55] and both.episode_to.tolist() == [
+        16,
+        36,
+        48,
+        55,
+        64,
+    ]
+    np.testing.assert_array_equal(both.episode_index[48:], part.episode_index + 3)
+    rows = [0, 20, 45, 47, 48, 50, 54, 55, 63]
+    got = both.get_batch(rows)
+    a, b = ds.get_batch([0, 20, 45, 47]), part.get_batch([0, 2, 6, 7, 15])
+    for key in ("observation.images.head", "observation.images.wrist", OBS_STATE, ACTION, "action_is_pad"):
+        np.testing.assert_array_equal(got[key].numpy(), np.concatenate([a[key].numpy(), b[key].numpy()]))
+    assert got[TASK] == a[TASK] + b[TASK] and len(set(both.tasks)) == len(both.tasks)
+    assert got["action_is_pad"][5].tolist() == [False] + [True] * (K - 1)  # part 2's frame 2 was driven
+    np.testing.assert_array_equal(both.driven, np.concatenate([np.zeros(48, bool), part.driven]))
+    actions, states = np.concatenate([ds.actions, part.actions]), np.concatenate([ds.states, part.states])
+    np.testing.assert_allclose(both.stats[ACTION]["min"], actions.min(0), atol=1e-6)
+    np.testing.assert_allclose(both.stats[ACTION]["max"], actions.max(0), atol=1e-6)
+    np.testing.assert_allclose(both.stats[OBS_STATE]["mean"], states.mean(0), atol=1e-5)
+    np.testing.assert_allclose(both.stats[OBS_STATE]["std"], states.std(0), rtol=1e-3, atol=1e-6)
+    assert both.stats[OBS_STATE]["count"] == [64]
+    small = converted_dataset(tmp_path / "c", episodes=1, frames=6, size=16)
+    with pytest.raises(DataError, match=r"differ in image size \(\(24, 24\) vs \(16, 16\)\)"):
+        ConcatChunkDataset(
+            [ds, ChunkDataset(small, chunk_size=K, cache_dir=tmp_path / "cache", progress=False)]
+        )
+    with pytest.raises(DataError, match="differ in chunk size"):
+        ConcatChunkDataset(
+            [ds, ChunkDataset(root, chunk_size=3, cache_dir=tmp_path / "cache", progress=False)]
+        )
 
 
 def test_normalization_from_dataset_statistics(ds, dataset_dir):

@@ -399,6 +399,45 @@ def test_init_from_fine_tunes_a_checkpoint_and_keeps_its_bounds(tmp_path):
         make_cfg(other, tmp_path / "none", init_from=str(tmp_path / "missing"))
 
 
+def test_trains_on_several_datasets_as_one(dataset, tmp_path, capsys):
+    """``dataset=[a, b]`` (a DAgger round beside the expert demos): one episode split and batch stream over
+    both, bounds from their aggregate statistics, both named in the checkpoint; a dataset listed twice,
+    or ``repo_id`` with several, is refused in one line (exit 2) through the CLI."""
+    import dataclasses
+
+    from bc_data import converted_dataset
+
+    more = converted_dataset(tmp_path / "more", episodes=2, frames=[10, 8], size=24, seed=5, driven=[4, 0])
+    out = tmp_path / "run"
+    cfg = dataclasses.replace(
+        make_cfg(dataset, out, steps=4, save_every=0), dataset=[str(dataset), str(more)]
+    )
+    train(cfg)
+    one = ChunkDataset(dataset, chunk_size=K, progress=False)
+    two = ChunkDataset(more, chunk_size=K, progress=False)
+    norm = json.loads((out / "checkpoints/last/normalization.json").read_text())
+    actions = np.concatenate([one.actions, two.actions])
+    np.testing.assert_allclose(norm["action_low"], actions.min(0), atol=1e-6)
+    np.testing.assert_allclose(norm["action_high"], actions.max(0), atol=1e-6)
+    meta = json.loads((out / "checkpoints/last/meta.json").read_text())
+    assert meta["dataset"] == str(dataset.resolve()) and meta["datasets"] == [
+        str(dataset.resolve()),
+        str(more.resolve()),
+    ]
+    _, val = split_episodes(5, 1, 0)
+    frames = sum(LENGTHS + [10, 8]) - (LENGTHS + [10, 8])[val[0]]
+    assert f"on dataset + dataset: 4 train / 1 val episodes, {frames} frames;" in capsys.readouterr().out
+    for bad, needle in (
+        (f"dataset=[{dataset},{dataset}]", "lists a dataset twice"),
+        (f"dataset=[{dataset},{more}] repo_id=local/x", "repo_id= names a single dataset"),
+    ):
+        res = _cli("policy=tiny", *bad.split(), f"out={tmp_path / 'bad'}", "wandb.mode=disabled")
+        assert res.returncode == 2, (bad, res.stderr)
+        lines = res.stderr.strip().splitlines()
+        assert len(lines) == 1 and needle in lines[0], (bad, res.stderr)
+    assert not (tmp_path / "bad").exists()
+
+
 def test_background_batch_threads_give_the_same_run(dataset, tmp_path):
     inline = train(make_cfg(dataset, tmp_path / "inline", steps=5, save_every=0, val_episodes=0))
     threaded = train(

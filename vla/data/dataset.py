@@ -104,7 +104,90 @@ def split_episodes(num_episodes: int, val_episodes: int, seed: int) -> tuple[np.
     return np.sort(perm[val_episodes:]), np.sort(perm[:val_episodes])
 
 
-class ChunkDataset:
+class ChunkRows:
+    """Chunk targets and batches over in-memory rows; shared by ``ChunkDataset`` and ``ConcatChunkDataset``.
+
+    A subclass sets ``chunk_size``, ``driven_chunk``, ``cameras``, ``tasks``, the row arrays (``states``,
+    ``actions``, ``episode_index``, ``frame_index``, ``task_index``, ``episode_end``, ``target_xy``,
+    ``driven``), ``episode_from``/``episode_to``, ``roots`` and ``stats``, and implements ``_images``.
+    """
+
+    chunk_size: int
+    driven_chunk: str
+    cameras: tuple[str, ...]
+    roots: tuple[Path, ...]
+    stats: dict
+
+    @property
+    def name(self) -> str:
+        """The dataset folders' names, joined by `` + ``."""
+        return " + ".join(r.name for r in self.roots)
+
+    def _images(self, cam: str, rows: np.ndarray) -> np.ndarray:  # pragma: no cover - abstract
+        """uint8 (B, 3, H, W) frames of camera ``cam`` at ``rows``."""
+        raise NotImplementedError
+
+    @property
+    def num_frames(self) -> int:
+        return len(self.states)
+
+    @property
+    def num_episodes(self) -> int:
+        return len(self.episode_from)
+
+    @property
+    def state_dim(self) -> int:
+        return self.states.shape[1]
+
+    @property
+    def action_dim(self) -> int:
+        return self.actions.shape[1]
+
+    def frames_of(self, episodes: Sequence[int] | np.ndarray) -> np.ndarray:
+        """Row indices of every frame of the given episodes (int64, in episode order)."""
+        episodes = np.asarray(episodes, dtype=np.int64)
+        if len(episodes) == 0:
+            return np.zeros(0, dtype=np.int64)
+        return np.concatenate([np.arange(self.episode_from[e], self.episode_to[e]) for e in episodes])
+
+    def chunk_indices(self, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(action rows (B, k), is_pad (B, k)) for chunk targets starting at ``rows``.
+
+        is_pad flags the steps past the episode end and, with ``driven_chunk="first"``, steps 1.. of
+        policy-driven frames (their labels are not the expert's chunk from that frame's state).
+        """
+        rows = np.asarray(rows, dtype=np.int64)
+        offsets = np.arange(self.chunk_size)[None, :]
+        steps = rows[:, None] + offsets
+        end = self.episode_end[rows][:, None]
+        is_pad = steps >= end
+        if self.driven is not None and self.driven_chunk == "first":
+            is_pad |= self.driven[rows][:, None] & (offsets > 0)
+        return np.minimum(steps, end - 1), is_pad
+
+    def get_batch(self, rows: np.ndarray | Sequence[int]) -> dict[str, Any]:
+        """The batch of frames ``rows`` (batch contract in the module docstring); CPU tensors."""
+        rows = np.asarray(rows, dtype=np.int64)
+        action_rows, is_pad = self.chunk_indices(rows)
+        batch: dict[str, Any] = {image_key(c): torch.from_numpy(self._images(c, rows)) for c in self.cameras}
+        batch[OBS_STATE] = torch.from_numpy(self.states[rows])
+        batch[ACTION] = torch.from_numpy(self.actions[action_rows])
+        batch["action_is_pad"] = torch.from_numpy(is_pad)
+        batch[TASK] = [self.tasks[t] for t in self.task_index[rows]]
+        if self.target_xy is not None:
+            batch[TARGET_XY] = torch.from_numpy(self.target_xy[rows])
+        return batch
+
+    def __len__(self) -> int:
+        return self.num_frames
+
+    def __getitem__(self, i: int) -> dict[str, Any]:
+        """One frame as a batch of one, squeezed (images (3, H, W), action (k, 31), task str)."""
+        b = self.get_batch([int(i)])
+        return {k: v[0] for k, v in b.items()}
+
+
+class ChunkDataset(ChunkRows):
     """A LeRobot v3 dataset in memory (rows) and on disk (uint8 frame cache), served as action-chunk batches.
 
     Args:
@@ -173,6 +256,7 @@ class ChunkDataset:
                 f"{self.root}: the dataset has no camera {missing[0]!r} "
                 f"(dataset cameras: {', '.join(dataset_cameras) or 'none'})"
             )
+        self.roots = (self.root,)
         self._lerobot = _open_lerobot(self.root, repo_id)
         self._load_rows()
         self.cache_dir = (
@@ -230,22 +314,6 @@ class ChunkDataset:
         self._episodes_meta = episodes
 
     @property
-    def num_frames(self) -> int:
-        return len(self.states)
-
-    @property
-    def num_episodes(self) -> int:
-        return len(self.episode_from)
-
-    @property
-    def state_dim(self) -> int:
-        return self.states.shape[1]
-
-    @property
-    def action_dim(self) -> int:
-        return self.actions.shape[1]
-
-    @property
     def image_size(self) -> tuple[int, int]:
         """(H, W) pixels of the served cameras (all must agree)."""
         shapes = {tuple(self.info["features"][image_key(c)]["shape"][:2]) for c in self.cameras}
@@ -255,49 +323,8 @@ class ChunkDataset:
             )
         return shapes.pop()
 
-    def frames_of(self, episodes: Sequence[int] | np.ndarray) -> np.ndarray:
-        """Row indices of every frame of the given episodes (int64, in episode order)."""
-        episodes = np.asarray(episodes, dtype=np.int64)
-        if len(episodes) == 0:
-            return np.zeros(0, dtype=np.int64)
-        return np.concatenate([np.arange(self.episode_from[e], self.episode_to[e]) for e in episodes])
-
-    # ------------------------------------------------------------------ batches
-    def chunk_indices(self, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(action rows (B, k), is_pad (B, k)) for chunk targets starting at ``rows``.
-
-        is_pad flags the steps past the episode end and, with ``driven_chunk="first"``, steps 1.. of
-        policy-driven frames (their labels are not the expert's chunk from that frame's state).
-        """
-        rows = np.asarray(rows, dtype=np.int64)
-        offsets = np.arange(self.chunk_size)[None, :]
-        steps = rows[:, None] + offsets
-        end = self.episode_end[rows][:, None]
-        is_pad = steps >= end
-        if self.driven is not None and self.driven_chunk == "first":
-            is_pad |= self.driven[rows][:, None] & (offsets > 0)
-        return np.minimum(steps, end - 1), is_pad
-
-    def get_batch(self, rows: np.ndarray | Sequence[int]) -> dict[str, Any]:
-        """The batch of frames ``rows`` (batch contract in the module docstring); CPU tensors."""
-        rows = np.asarray(rows, dtype=np.int64)
-        action_rows, is_pad = self.chunk_indices(rows)
-        batch: dict[str, Any] = {image_key(c): torch.from_numpy(self.frames[c][rows]) for c in self.cameras}
-        batch[OBS_STATE] = torch.from_numpy(self.states[rows])
-        batch[ACTION] = torch.from_numpy(self.actions[action_rows])
-        batch["action_is_pad"] = torch.from_numpy(is_pad)
-        batch[TASK] = [self.tasks[t] for t in self.task_index[rows]]
-        if self.target_xy is not None:
-            batch[TARGET_XY] = torch.from_numpy(self.target_xy[rows])
-        return batch
-
-    def __len__(self) -> int:
-        return self.num_frames
-
-    def __getitem__(self, i: int) -> dict[str, Any]:
-        """One frame as a batch of one, squeezed (images (3, H, W), action (k, 31), task str)."""
-        b = self.get_batch([int(i)])
-        return {k: v[0] for k, v in b.items()}
+    def _images(self, cam: str, rows: np.ndarray) -> np.ndarray:
+        return self.frames[cam][rows]
 
     # ------------------------------------------------------------------ frame cache
     def _cached_frames(self, cam: str, progress: bool, build: bool) -> np.ndarray:
@@ -400,6 +427,103 @@ class ChunkDataset:
                 raise DataError(f"{self.root}: frame {i} of {key} has no image bytes")
             out[i] = np.asarray(Image.open(io.BytesIO(data)).convert("RGB")).transpose(2, 0, 1)
             advance(1)
+
+
+class ConcatChunkDataset(ChunkRows):
+    """Several ``ChunkDataset`` parts served as one, in the given order (LeRobot's ``MultiLeRobotDataset``
+    for the fast path): DAgger rounds train on the aggregate of the expert demonstrations and each round's
+    episodes without converting them again.
+
+    Episode e of the whole is the parts' episodes in order (part 0's first); rows likewise. Tasks are the
+    union of the parts' instructions (first appearance first). The parts must agree on cameras, image
+    size, state and action dims, fps, chunk size and ``driven_chunk`` (``DataError`` naming both);
+    ``target_xy`` is kept only when every part has it, ``driven`` when any part has it (false elsewhere).
+    ``stats`` are lerobot's ``aggregate_stats`` of the parts' (min/max exact, mean/std pooled by count,
+    quantiles count-weighted means), over the features every part has.
+    """
+
+    def __init__(self, parts: Sequence[ChunkDataset]):
+        parts = list(parts)
+        if not parts:
+            raise ConfigError("no dataset given; pass dataset=<dir> or dataset=[<dir>, ...]")
+        first = parts[0]
+        for p in parts[1:]:
+            for what, a, b in (
+                ("cameras", first.cameras, p.cameras),
+                ("image size", first.image_size, p.image_size),
+                ("state dim", first.state_dim, p.state_dim),
+                ("action dim", first.action_dim, p.action_dim),
+                ("fps", first.fps, p.fps),
+                ("robot", first.info.get("robot_type"), p.info.get("robot_type")),
+                ("chunk size", first.chunk_size, p.chunk_size),
+                ("driven_chunk", first.driven_chunk, p.driven_chunk),
+            ):
+                if a != b:
+                    raise DataError(
+                        f"datasets {first.root} and {p.root} differ in {what} ({a} vs {b}); "
+                        "train on datasets of one scene"
+                    )
+        self.parts = parts
+        self.chunk_size, self.driven_chunk, self.cameras, self.fps = (
+            first.chunk_size,
+            first.driven_chunk,
+            first.cameras,
+            first.fps,
+        )
+        self.roots = tuple(p.root for p in parts)
+        frames = np.array([p.num_frames for p in parts], dtype=np.int64)
+        self.part_from = np.concatenate([[0], np.cumsum(frames)[:-1]]).astype(np.int64)
+        ep_from = np.concatenate([[0], np.cumsum([p.num_episodes for p in parts])[:-1]]).astype(np.int64)
+        self.tasks = list(dict.fromkeys(t for p in parts for t in p.tasks))
+        task_id = {t: i for i, t in enumerate(self.tasks)}
+        self.states = np.concatenate([p.states for p in parts])
+        self.actions = np.concatenate([p.actions for p in parts])
+        self.frame_index = np.concatenate([p.frame_index for p in parts])
+        self.episode_index = np.concatenate([p.episode_index + e0 for p, e0 in zip(parts, ep_from)])
+        self.task_index = np.concatenate(
+            [np.array([task_id[t] for t in p.tasks], dtype=np.int64)[p.task_index] for p in parts]
+        )
+        self.episode_from = np.concatenate([p.episode_from + r0 for p, r0 in zip(parts, self.part_from)])
+        self.episode_to = np.concatenate([p.episode_to + r0 for p, r0 in zip(parts, self.part_from)])
+        self.episode_end = self.episode_to[self.episode_index]
+        self.target_xy = None
+        if all(p.target_xy is not None for p in parts):
+            self.target_xy = np.concatenate([p.target_xy for p in parts])
+        self.driven = None
+        if any(p.driven is not None for p in parts):
+            self.driven = np.concatenate(
+                [p.driven if p.driven is not None else np.zeros(p.num_frames, bool) for p in parts]
+            )
+        self.stats = _aggregate_stats([p.stats for p in parts])
+
+    @property
+    def image_size(self) -> tuple[int, int]:
+        return self.parts[0].image_size
+
+    def _images(self, cam: str, rows: np.ndarray) -> np.ndarray:
+        part = np.searchsorted(self.part_from, rows, side="right") - 1
+        out = np.empty((len(rows), *self.parts[0].frames[cam].shape[1:]), dtype=np.uint8)
+        for k in np.unique(part):
+            sel = part == k
+            out[sel] = self.parts[k].frames[cam][rows[sel] - self.part_from[k]]
+        return out
+
+
+def open_chunks(roots: Sequence[str | os.PathLike], **kwargs: Any) -> ChunkDataset | ConcatChunkDataset:
+    """``ChunkDataset(root, **kwargs)`` for one root, ``ConcatChunkDataset`` of one per root for several."""
+    if len(roots) == 1:
+        return ChunkDataset(roots[0], **kwargs)
+    return ConcatChunkDataset([ChunkDataset(r, **kwargs) for r in roots])
+
+
+def _aggregate_stats(stats_list: list[dict]) -> dict:
+    """lerobot's ``aggregate_stats`` over the features every part has, as JSON-style lists again."""
+    from lerobot.datasets.compute_stats import aggregate_stats
+
+    common = set.intersection(*(set(s) for s in stats_list))
+    arrays = [{k: {n: np.asarray(v) for n, v in s[k].items()} for k in common} for s in stats_list]
+    merged = aggregate_stats(arrays)
+    return {k: {n: np.asarray(v).tolist() for n, v in merged[k].items()} for k in sorted(merged)}
 
 
 @dataclass

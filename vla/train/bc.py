@@ -32,7 +32,15 @@ import numpy as np
 import torch
 from torch import nn
 
-from vla.data.dataset import Augmenter, ChunkDataset, StepSampler, eval_rows, split_episodes, task_phrasings
+from vla.data.dataset import (
+    Augmenter,
+    ChunkRows,
+    StepSampler,
+    eval_rows,
+    open_chunks,
+    split_episodes,
+    task_phrasings,
+)
 from vla.errors import ConfigError, DataError, VLAError
 from vla.keys import ACTION_DIM, STATE_DIM
 from vla.train.config import TrainConfig
@@ -110,7 +118,7 @@ def prepare_out(out: Path, resume: bool, overwrite: bool) -> None:
 class _BatchSource:
     """CPU batches of each update, built in the loop or ahead by ``num_workers`` threads."""
 
-    def __init__(self, ds: ChunkDataset, sampler: StepSampler, num_workers: int, pin: bool):
+    def __init__(self, ds: ChunkRows, sampler: StepSampler, num_workers: int, pin: bool):
         self.ds, self.sampler, self.pin = ds, sampler, pin
         self.pool = ThreadPoolExecutor(num_workers) if num_workers > 0 else None
         self.ahead = max(1, num_workers)
@@ -164,12 +172,13 @@ class _Trainer:
         warnings.filterwarnings("ignore", message="The value of the smallest subnormal")
         torch.set_flush_denormal(True)
         # Inputs first (nothing is written for a dataset that cannot feed the policy), then the run folder.
-        dataset = Path(cfg.dataset).expanduser()
-        if not (dataset / "meta" / "info.json").is_file():
-            raise DataError(
-                f"dataset={dataset} is not a LeRobot dataset (no meta/info.json); run `vla convert`"
-            )
-        self._check_dataset_fits(dataset)
+        datasets = [Path(d).expanduser() for d in cfg.datasets]
+        for dataset in datasets:
+            if not (dataset / "meta" / "info.json").is_file():
+                raise DataError(
+                    f"dataset={dataset} is not a LeRobot dataset (no meta/info.json); run `vla convert`"
+                )
+            self._check_dataset_fits(dataset)
         self._main_first(lambda: prepare_out(self.out, cfg.resume, cfg.overwrite))
         resume_dir = self.ckpt_dir / "last" if cfg.resume and (self.ckpt_dir / "last").exists() else None
 
@@ -181,9 +190,9 @@ class _Trainer:
             driven_chunk=cfg.driven_chunk,
         )
         ds = self._main_first(
-            lambda: ChunkDataset(dataset, cameras=cfg.policy.cameras, progress=cfg.progress, **kwargs),
-            lambda: ChunkDataset(
-                dataset, cameras=cfg.policy.cameras, progress=False, build_cache=False, **kwargs
+            lambda: open_chunks(datasets, cameras=cfg.policy.cameras, progress=cfg.progress, **kwargs),
+            lambda: open_chunks(
+                datasets, cameras=cfg.policy.cameras, progress=False, build_cache=False, **kwargs
             ),
         )
         self.ds = ds
@@ -208,7 +217,9 @@ class _Trainer:
             self.normalization = init.normalization
         else:
             self.normalization = Normalization.from_stats(
-                ds.stats, action_norm=cfg.action_norm, source=str(dataset / "meta" / "stats.json")
+                ds.stats,
+                action_norm=cfg.action_norm,
+                source=" + ".join(str(d / "meta" / "stats.json") for d in datasets),
             )
             if cfg.policy.action_frame == "delta":  # bounds of a_k - s over the training chunks
                 train_rows = ds.frames_of(self.train_eps)
@@ -326,7 +337,7 @@ class _Trainer:
                 f"{what}: policy.{k}={want.get(k)!r} here but {have.get(k)!r} in {ckpt}; "
                 "use the same policy config or start a new run"
             )
-        saved.features.check_matches(self.features, what=f"dataset {self.ds.root}")
+        saved.features.check_matches(self.features, what=f"dataset {', '.join(map(str, self.ds.roots))}")
         return saved
 
     def _load_resume(self, ckpt: Path) -> int:
@@ -387,7 +398,7 @@ class _Trainer:
 
             save_config(OmegaConf.create(cfg.to_dict()), self.out / "config.yaml")
             print(
-                f"train {cfg.policy_name} ({num_params / 1e6:.2f}M params) on {self.ds.root.name}: "
+                f"train {cfg.policy_name} ({num_params / 1e6:.2f}M params) on {self.ds.name}: "
                 f"{len(self.train_eps)} train / {len(self.val_eps)} val episodes, "
                 f"{self.sampler.pool.size} frames; "
                 f"updates {step}->{target} of {cfg.steps}, batch {cfg.batch_size} x {dist.world_size}, "
@@ -564,7 +575,8 @@ class _Trainer:
             }
             to_save = self.ema.module if self.ema is not None else self.model
             extra = {
-                "dataset": str(self.ds.root),
+                "dataset": str(self.ds.roots[0]),  # eval reads the robot and fps from its meta/info.json
+                **({"datasets": [str(r) for r in self.ds.roots]} if len(self.ds.roots) > 1 else {}),
                 "train_loss": train_loss,
                 "val_loss": val_loss,
                 "ema": self.ema is not None,

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -23,8 +23,10 @@ class TrainConfig:
     """Behavior cloning of a chunked policy on a LeRobot v3 dataset.
 
     policy: the policy config group (``policy=act|token|tiny``, files in ``configs/policy/``).
-    dataset: the LeRobot dataset folder (``vla convert`` output); repo_id: its LeRobot repo id (default:
-        the one ``vla convert`` recorded, else ``local/<folder name>``).
+    dataset: the LeRobot dataset folder (``vla convert`` output), or a list of them trained on as one
+        (``dataset=[<dir>,<dir>]``: a DAgger round's episodes beside the expert's, without converting
+        them again; ``vla.data.dataset.ConcatChunkDataset``). repo_id: the LeRobot repo id of a single
+        dataset (default: the one ``vla convert`` recorded, else ``local/<folder name>``).
     out: the run folder: ``config.yaml``, ``metrics.jsonl``, ``summary.json``, ``wandb/`` and
         ``checkpoints/<step:06d>/`` + ``checkpoints/last``. An existing run is refused unless
         ``resume=true`` (continue from ``checkpoints/last``) or ``overwrite=true`` (start over).
@@ -73,7 +75,7 @@ class TrainConfig:
     """
 
     policy: Any = MISSING
-    dataset: str = MISSING
+    dataset: Any = MISSING
     out: str = MISSING
     repo_id: str | None = None
     steps: int = 2000
@@ -151,9 +153,22 @@ class TrainConfig:
                 raise ConfigError(f"{name}={value!r} is invalid: expected {' | '.join(choices)}")
         if self.resume and self.overwrite:
             raise ConfigError("resume=true and overwrite=true contradict each other: choose one")
-        for name in ("dataset", "out"):
-            if not isinstance(getattr(self, name), str) or not getattr(self, name):
-                raise ConfigError(f"{name}= is required: pass {name}=<dir>")
+        if not isinstance(self.out, str) or not self.out:
+            raise ConfigError("out= is required: pass out=<dir>")
+        datasets = [self.dataset] if isinstance(self.dataset, str) else self.dataset
+        if (
+            not isinstance(datasets, Sequence)
+            or not datasets
+            or not all(isinstance(d, str) and d for d in datasets)
+        ):
+            raise ConfigError("dataset= is required: pass dataset=<dir> (or dataset=[<dir>,<dir>])")
+        resolved = [Path(d).expanduser().resolve() for d in datasets]
+        if len(set(resolved)) != len(resolved):
+            raise ConfigError(f"dataset={list(datasets)} lists a dataset twice; list each once")
+        if len(datasets) > 1 and self.repo_id is not None:
+            raise ConfigError(
+                "repo_id= names a single dataset; with several, drop it (each uses the id vla convert wrote)"
+            )
         if self.init_from is not None and not Path(str(self.init_from)).expanduser().exists():
             raise ConfigError(
                 f"init_from={self.init_from} does not exist: pass a checkpoint dir of `vla train` or drop it"
@@ -176,6 +191,11 @@ class TrainConfig:
                 f"policy.action_norm={policy.action_norm!r} disagrees with action_norm={self.action_norm!r}: "
                 "set action_norm=<minmax|quantile> (the policy follows it)"
             )
+
+    @property
+    def datasets(self) -> list[str]:
+        """``dataset`` as a list (one entry for a single folder)."""
+        return [self.dataset] if isinstance(self.dataset, str) else list(self.dataset)
 
     @property
     def policy_name(self) -> str:
