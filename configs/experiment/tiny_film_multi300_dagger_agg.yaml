@@ -5,18 +5,19 @@
 # and fell to 25/500; its control, the same fine-tune on the expert demonstrations, kept 20/150 against
 # 19/150, so the DAgger data did the harm. Two reasons, both fixed here:
 #   1. DAgger (Ross et al. 2011) trains on the aggregate of every round's data, not on the last round's
-#      alone: convert the expert demonstrations (tiny_aux_multi300's episodes_a and episodes_b) together
-#      with the DAgger episodes into one dataset.
+#      alone: train on the expert demonstrations' dataset (tiny_aux_multi300's) and the DAgger episodes'
+#      as one (`vla train dataset=[<dir>,<dir>]`), with no second conversion of the demonstrations.
 #   2. In the frames a policy drove, only the first step of a chunk's labels is the expert's answer to
 #      that frame's state; a_t+1.. are its answers along the policy's own path (over 9 steps their motion
 #      correlates 0.80 with the executed motion), so a chunked policy learns to repeat itself. convert now
 #      writes `aux.driven` per frame and `vla train driven_chunk=first` (the default) keeps only chunk step
 #      0 of those frames in the loss.
-#   vla pipeline experiment=tiny_aux_multi300 only=[collect]            (the expert demos, if absent)
+#   vla pipeline experiment=tiny_aux_multi300 only=[collect,convert]    (the expert demos, if absent)
 #   vla pipeline experiment=tiny_film_multi300_dagger only=[collect]    (the DAgger episodes, if absent)
 #   vla pipeline experiment=tiny_film_multi300_dagger_agg
-# Train: as tiny_film_multi300_dagger (init_from tiny_film_multi300_2core's 018000, 6,000 updates at lr
-# 1e-4, 100 warm-up updates, cosine, batch 64, threads=2), on the aggregate. Eval: the first 150 test
+# Convert: the DAgger episodes again, now with aux.driven. Train: as tiny_film_multi300_dagger (init_from
+# tiny_film_multi300_2core's 018000, 6,000 updates at lr 1e-4, 100 warm-up updates, cosine, batch 64,
+# threads=2), on the aggregate (941 + 437 episodes; 50 held out across both). Eval: the first 150 test
 # episodes, compared with the control's 20/150 and the base's 19/150; the 500-episode eval if it beats them.
 # Planned in session 26, before it ran; the base run's 53.3 min plus this fine-tune exceed the issue's
 # 60 minutes of training, which the note will say.
@@ -25,10 +26,8 @@ root: data/experiments/tiny_film_multi300_dagger_agg
 stages:
   - convert:
       raw:
-        - data/experiments/tiny_aux_multi300/episodes_a
-        - data/experiments/tiny_aux_multi300/episodes_b
         - data/experiments/tiny_film_multi300_dagger/episodes
-      out: ${root}/lerobot
+      out: ${root}/lerobot_dagger
       repo_id: local/tiny_film_multi300_dagger_agg
       seed: 0
   - train:
@@ -40,7 +39,9 @@ stages:
       policy.film: true
       init_from: data/experiments/tiny_film_multi300_2core/tiny_tokens_film/checkpoints/018000
       driven_chunk: first
-      dataset: ${root}/lerobot
+      dataset:
+        - data/experiments/tiny_aux_multi300/lerobot
+        - ${root}/lerobot_dagger
       out: ${root}/tiny_tokens_film
       steps: 6000
       lr: 1.0e-4
