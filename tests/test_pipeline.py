@@ -102,9 +102,13 @@ def test_committed_experiments_compose(tmp_path):
         spec = yaml.safe_load((CONFIG_DIR / "experiment" / f"{name}.yaml").read_text())
         runs = parse_stages(spec["stages"])
         for run in runs:  # each stage's overrides compose and validate in that stage's own config
-            args = {
-                k: (v.replace("${root}", "/tmp/x") if isinstance(v, str) else v) for k, v in run.args.items()
-            }
+
+            def at_root(v):
+                if isinstance(v, list):  # e.g. train dataset=[<dir>, ${root}/<dir>]
+                    return [at_root(x) for x in v]
+                return v.replace("${root}", "/tmp/x") if isinstance(v, str) else v
+
+            args = {k: at_root(v) for k, v in run.args.items()}
             if run.stage == "convert":
                 continue  # its raw dir must exist
             if run.stage == "eval":  # the checkpoint does not exist yet: the expert stands in (no network)
