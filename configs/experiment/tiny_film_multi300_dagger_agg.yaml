@@ -21,6 +21,17 @@
 # episodes, compared with the control's 20/150 and the base's 19/150; the 500-episode eval if it beats them.
 # Planned in session 26, before it ran; the base run's 53.3 min plus this fine-tune exceed the issue's
 # 60 minutes of training, which the note will say.
+# Measured (session 26, 2-core machine): convert 10.8 min (437 episodes, 132,181 frames, 33,242 of them
+#   driven); train 6,000 updates in 11.3 min (50 s of it opening both datasets and building the new
+#   one's frame cache) on 1,328 episodes (401,292 frames; the driven frames are 8% of them); validation on
+#   the 50 held-out episodes of both: CE 0.979, target error 1.95 cm. Training in all: 53.3 + 11.3 =
+#   64.6 min, over the issue's 60.
+#   Closed loop, ensemble m=0.1, the first 150 test episodes: 14/150 (9.3%, CI 5.6-15.1%; box 10, cup 4,
+#   the other three 0) against the control's 20/150 and the base's 19/150 (DAgger data alone: 5/150).
+#   The target was touched in 85 episodes (control 97, base 95) and grasped in 18 (29, 27).
+#   Aggregating and keeping only chunk step 0 of the driven frames take away most of the harm of
+#   tiny_film_multi300_dagger (5/150), but the DAgger round still does not help this policy. The
+#   500-episode eval was not run (the plan ran it only if this beat the control).
 name: tiny_film_multi300_dagger_agg
 root: data/experiments/tiny_film_multi300_dagger_agg
 stages:
