@@ -1,0 +1,42 @@
+# @package _global_
+# Issue 5 on CPU, multi-task: tiny_film_multi300_2core (the best multi-task policy, 59/500 with the
+# temporal ensemble) trained again with another seed, to measure how far one training run's result is
+# the recipe's. Every comparison in docs/results.md so far sets one training run against another, each
+# with seed 0; the 150-episode comparisons of sessions 25 and 26 differ by 1 to 6 successes.
+#   vla pipeline experiment=tiny_aux_multi300 only=[collect,convert]   (the shared dataset, if not there yet)
+#   vla pipeline experiment=tiny_film_multi300_2core_seed1
+# Everything as tiny_film_multi300_2core (the same dataset and policy config, 18,000 updates, batch 64,
+# threads=2 with nothing else on the machine) except seed=1, which changes the model init, the 50
+# held-out episodes, the batch stream and the augmentation. Eval: greedy with the temporal ensemble
+# (m=0.1), the 500 test episodes from seed 100000, as the base's 59/500.
+# Planned in session 26, before it ran.
+name: tiny_film_multi300_2core_seed1
+root: data/experiments/tiny_film_multi300_2core_seed1
+stages:
+  - train:
+      policy: tiny
+      policy.head: tokens
+      policy.language: minilm
+      policy.aux_target_weight: 1.0
+      policy.aux_language: false
+      policy.film: true
+      dataset: data/experiments/tiny_aux_multi300/lerobot
+      out: ${root}/tiny_tokens_film
+      steps: 18000
+      batch_size: 64
+      val_episodes: 50
+      val_every: 4500
+      save_every: 4500
+      threads: 2
+      seed: 1
+  - eval:
+      checkpoint: ${root}/tiny_tokens_film
+      task: all
+      condition: nominal
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/nominal_ensemble0.1
