@@ -41,6 +41,11 @@
 #   move cup 1, move box 0; no_grasp 381, knocked_over 43, stopped_short 24, dropped 9, timeout 4,
 #   wrong_object 0; 451 calls per episode): below m=0.1's 59/500. The heavier averaging knocks fewer
 #   objects over but closes on fewer of them.
+# Ensemble m=0.3 and m=1.0 (session 26, the first 150 test episodes, where m=0.1 scores 19/150; larger m
+#   weights the older predictions more): m=0.3 13/150 (CI 5.1-14.3%; knocked_over 48, no_grasp 68),
+#   m=1.0 3/150 (CI 0.7-5.7%; knocked_over 74, no_grasp 54; 401 calls per episode). Over m in
+#   {0.01, 0.1, 0.3, 1.0}, m=0.1 is best: heavier averaging (m -> 0) misses more grasps, leaning on old
+#   predictions (m large) knocks more objects over.
 name: tiny_film_multi300_2core
 root: data/experiments/tiny_film_multi300_2core
 stages:
@@ -133,3 +138,25 @@ stages:
       executor: ensemble
       executor.m: 0.01
       out: ${root}/eval/nominal_ensemble0.01
+  - eval:
+      checkpoint: ${root}/tiny_tokens_film
+      task: all
+      condition: nominal
+      episodes: 150
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.3
+      out: ${root}/eval/nominal_ensemble0.3_150
+  - eval:
+      checkpoint: ${root}/tiny_tokens_film
+      task: all
+      condition: nominal
+      episodes: 150
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 1.0
+      out: ${root}/eval/nominal_ensemble1.0_150
