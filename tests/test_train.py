@@ -402,7 +402,8 @@ def test_init_from_fine_tunes_a_checkpoint_and_keeps_its_bounds(tmp_path):
 def test_trains_on_several_datasets_as_one(dataset, tmp_path, capsys):
     """``dataset=[a, b]`` (a DAgger round beside the expert demos): one episode split and batch stream over
     both, bounds from their aggregate statistics, both named in the checkpoint; a dataset listed twice,
-    or ``repo_id`` with several, is refused in one line (exit 2) through the CLI."""
+    datasets of different scenes, or ``repo_id`` with several, are refused in one line (exit 2) through
+    the CLI before anything is written."""
     import dataclasses
 
     from bc_data import converted_dataset
@@ -427,8 +428,10 @@ def test_trains_on_several_datasets_as_one(dataset, tmp_path, capsys):
     _, val = split_episodes(5, 1, 0)
     frames = sum(LENGTHS + [10, 8]) - (LENGTHS + [10, 8])[val[0]]
     assert f"on dataset + dataset: 4 train / 1 val episodes, {frames} frames;" in capsys.readouterr().out
+    small = converted_dataset(tmp_path / "small", episodes=1, frames=6, size=16)
     for bad, needle in (
         (f"dataset=[{dataset},{dataset}]", "lists a dataset twice"),
+        (f"dataset=[{dataset},{small}]", "differ in image size ((24, 24) vs (16, 16)); train on"),
         (f"dataset=[{dataset},{more}] repo_id=local/x", "repo_id= names a single dataset"),
     ):
         res = _cli("policy=tiny", *bad.split(), f"out={tmp_path / 'bad'}", "wandb.mode=disabled")

@@ -447,22 +447,15 @@ class ConcatChunkDataset(ChunkRows):
         if not parts:
             raise ConfigError("no dataset given; pass dataset=<dir> or dataset=[<dir>, ...]")
         first = parts[0]
+        check_same_scene([(p.root, p.info) for p in parts])
         for p in parts[1:]:
             for what, a, b in (
-                ("cameras", first.cameras, p.cameras),
-                ("image size", first.image_size, p.image_size),
-                ("state dim", first.state_dim, p.state_dim),
-                ("action dim", first.action_dim, p.action_dim),
-                ("fps", first.fps, p.fps),
-                ("robot", first.info.get("robot_type"), p.info.get("robot_type")),
+                ("served cameras", first.cameras, p.cameras),
                 ("chunk size", first.chunk_size, p.chunk_size),
                 ("driven_chunk", first.driven_chunk, p.driven_chunk),
             ):
                 if a != b:
-                    raise DataError(
-                        f"datasets {first.root} and {p.root} differ in {what} ({a} vs {b}); "
-                        "train on datasets of one scene"
-                    )
+                    raise DataError(f"datasets {first.root} and {p.root} differ in {what} ({a} vs {b})")
         self.parts = parts
         self.chunk_size, self.driven_chunk, self.cameras, self.fps = (
             first.chunk_size,
@@ -507,6 +500,35 @@ class ConcatChunkDataset(ChunkRows):
             sel = part == k
             out[sel] = self.parts[k].frames[cam][rows[sel] - self.part_from[k]]
         return out
+
+
+def check_same_scene(infos: Sequence[tuple[Path | str, dict]]) -> None:
+    """``DataError`` naming the first dataset whose ``meta/info.json`` (given as (root, info) pairs) differs
+    from the first one's in what a policy sees: cameras, image size, state and action dims, fps or robot.
+    Datasets trained on as one must agree on all of them."""
+
+    def scene(info: dict) -> list[tuple[str, Any]]:
+        feats = info.get("features", {})
+        cams = sorted(k for k in feats if k.startswith("observation.images."))
+        shape = {k: tuple(v.get("shape", ())) for k, v in feats.items()}
+        return [
+            ("cameras", [k.split(".", 2)[2] for k in cams]),
+            ("image size", shape[cams[0]][:2] if cams else None),
+            ("state dim", shape.get(OBS_STATE)),
+            ("action dim", shape.get(ACTION)),
+            ("fps", info.get("fps")),
+            ("robot", info.get("robot_type")),
+        ]
+
+    (root0, info0), *rest = infos
+    want = scene(info0)
+    for root, info in rest:
+        for (what, a), (_, b) in zip(want, scene(info)):
+            if a != b:
+                raise DataError(
+                    f"datasets {root0} and {root} differ in {what} ({a} vs {b}); "
+                    "train on datasets of one scene"
+                )
 
 
 def open_chunks(roots: Sequence[str | os.PathLike], **kwargs: Any) -> ChunkDataset | ConcatChunkDataset:

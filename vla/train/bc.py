@@ -36,6 +36,7 @@ from vla.data.dataset import (
     Augmenter,
     ChunkRows,
     StepSampler,
+    check_same_scene,
     eval_rows,
     open_chunks,
     split_episodes,
@@ -173,12 +174,14 @@ class _Trainer:
         torch.set_flush_denormal(True)
         # Inputs first (nothing is written for a dataset that cannot feed the policy), then the run folder.
         datasets = [Path(d).expanduser() for d in cfg.datasets]
+        infos = []
         for dataset in datasets:
             if not (dataset / "meta" / "info.json").is_file():
                 raise DataError(
                     f"dataset={dataset} is not a LeRobot dataset (no meta/info.json); run `vla convert`"
                 )
-            self._check_dataset_fits(dataset)
+            infos.append((dataset, self._check_dataset_fits(dataset)))
+        check_same_scene(infos)
         self._main_first(lambda: prepare_out(self.out, cfg.resume, cfg.overwrite))
         resume_dir = self.ckpt_dir / "last" if cfg.resume and (self.ckpt_dir / "last").exists() else None
 
@@ -277,8 +280,9 @@ class _Trainer:
                 )
         return result
 
-    def _check_dataset_fits(self, dataset: Path) -> None:
-        """One-line DataError naming both sides when the dataset cannot feed the configured policy."""
+    def _check_dataset_fits(self, dataset: Path) -> dict:
+        """One-line DataError naming both sides when the dataset cannot feed the configured policy; returns
+        its ``meta/info.json``."""
         import json
 
         from vla.policies.base import PolicyFeatures
@@ -308,6 +312,7 @@ class _Trainer:
                 + "; ".join(problems)
                 + " (policy vs dataset)"
             )
+        return info
 
     def _wrap_ddp(self) -> nn.Module:
         from torch.nn.parallel import DistributedDataParallel as DDP
