@@ -10,6 +10,21 @@
 # held-out episodes, the batch stream and the augmentation. Eval: greedy with the temporal ensemble
 # (m=0.1), the 500 test episodes from seed 100000, as the base's 59/500.
 # Planned in session 26, before it ran.
+# Measured (session 26, 2-core machine, nothing else running; it ran 1.6x faster than in session 22):
+#   train 18,000 updates in 33.6 min (9.0 updates/s; the base took 53.3 min at 5.7 in session 22);
+#   validation CE 1.014 (the base 1.047), target error 2.00 cm (2.12).
+#   Closed loop, ensemble m=0.1, the 500 test episodes: 17/500 (3.4%, CI 2.1-5.4%; box 17, the other four
+#   tasks 0) against the base's 59/500 (11.8%, CI 9.3-14.9%): the CIs are apart. no_grasp 421 (318),
+#   knocked_over 35 (70); the target was touched in 218 episodes (295) and grasped in 39 (92). On the
+#   first 150: 4/150 against 19/150. 459 policy calls per episode, 2.1 ms p50; 13.5 min for the eval.
+#   vla eval checkpoint=data/experiments/tiny_film_multi300_2core_seed1/tiny_tokens_film task=all
+#     condition=nominal episodes=500 seed=100000 workers=2 sim.image_size=64 executor=ensemble
+#     executor.m=0.1 out=data/experiments/tiny_film_multi300_2core_seed1/eval/nominal_ensemble0.1
+#   The training seed alone moves this recipe's closed-loop success by a factor of 3.5, and the lower
+#   validation CE goes with the lower success. So the base's 59/500 is in part that seed's luck, and
+#   two single-seed training runs that differ by less than that cannot be ranked. Comparisons that
+#   fine-tune one checkpoint (the DAgger rounds against their control) share the start and are less
+#   exposed.
 name: tiny_film_multi300_2core_seed1
 root: data/experiments/tiny_film_multi300_2core_seed1
 stages:
