@@ -25,6 +25,9 @@
 #   two single-seed training runs that differ by less than that cannot be ranked. Comparisons that
 #   fine-tune one checkpoint (the DAgger rounds against their control) share the start and are less
 #   exposed.
+# Its 13,500-update checkpoint (added after the plan, the first 150 test episodes): 1/150 (CI 0.1-3.7%;
+#   touched 71, grasped 1) against 4/150 at 18,000; seed 0 went 3/150 at 9,000 to 19/150 at 18,000. Both
+#   seeds learn to close on the target late in the run.
 name: tiny_film_multi300_2core_seed1
 root: data/experiments/tiny_film_multi300_2core_seed1
 stages:
@@ -55,3 +58,14 @@ stages:
       executor: ensemble
       executor.m: 0.1
       out: ${root}/eval/nominal_ensemble0.1
+  - eval:
+      checkpoint: ${root}/tiny_tokens_film/checkpoints/013500
+      task: all
+      condition: nominal
+      episodes: 150
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/nominal_ensemble0.1_013500_150
