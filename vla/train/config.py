@@ -155,12 +155,8 @@ class TrainConfig:
             raise ConfigError("resume=true and overwrite=true contradict each other: choose one")
         if not isinstance(self.out, str) or not self.out:
             raise ConfigError("out= is required: pass out=<dir>")
-        datasets = [self.dataset] if isinstance(self.dataset, str) else self.dataset
-        if (
-            not isinstance(datasets, Sequence)
-            or not datasets
-            or not all(isinstance(d, str) and d for d in datasets)
-        ):
+        datasets = self.datasets if isinstance(self.dataset, (str, Sequence)) else []
+        if not datasets or not all(isinstance(d, str) and d for d in datasets):
             raise ConfigError("dataset= is required: pass dataset=<dir> (or dataset=[<dir>,<dir>])")
         resolved = [Path(d).expanduser().resolve() for d in datasets]
         if len(set(resolved)) != len(resolved):
