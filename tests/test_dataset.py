@@ -69,6 +69,9 @@ def test_chunks_and_pad_mask_equal_lerobot_delta_timestamps(ds, lerobot_chunks):
         assert torch.equal(batch["action_is_pad"][i], item["action_is_pad"]), i
         assert batch["task"][i] == item["task"]
         assert torch.equal(batch["observation.state"][i], item["observation.state"])
+        # the episode time (s) is lerobot's own per-frame timestamp
+        assert float(batch["timestamp"][i]) == pytest.approx(float(item["timestamp"]), abs=1e-6), i
+    assert batch["timestamp"].dtype == torch.float32 and float(batch["timestamp"][16]) == 0.0
     # Last frame of episode 0 (row 15): only its own step is real; padded steps repeat the last action.
     assert batch["action_is_pad"][15].tolist() == [False] + [True] * (K - 1)
     assert torch.equal(batch["action"][15, 1:], batch["action"][15, :1].expand(K - 1, 31))

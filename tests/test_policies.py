@@ -14,7 +14,7 @@ import pytest
 import torch
 
 from vla.errors import ConfigError, DataError
-from vla.keys import ACTION, OBS_HEAD, OBS_STATE, OBS_WRIST, TARGET_XY, TASK
+from vla.keys import ACTION, OBS_HEAD, OBS_STATE, OBS_WRIST, TARGET_XY, TASK, TIMESTAMP
 from vla.policies import (
     LearnedPolicy,
     Normalization,
@@ -70,7 +70,7 @@ def synthetic_episodes(T: int = 20, seed: int = 0):
     with the chunks' delta bounds).
     """
     rng = np.random.default_rng(seed)
-    imgs, states, acts, pads, tasks = [], [], [], [], []
+    imgs, states, acts, pads, tasks, times = [], [], [], [], [], []
     for e, task in enumerate(TASKS):
         traj = np.cumsum(rng.normal(scale=0.05, size=(T + 1, 31)), axis=0).astype(np.float32)
         for t in range(T):
@@ -81,6 +81,7 @@ def synthetic_episodes(T: int = 20, seed: int = 0):
             chunk[:n] = traj[t + 1 : t + 1 + n]
             pad = np.arange(K) >= n
             imgs.append(im), states.append(traj[t]), acts.append(chunk), pads.append(pad), tasks.append(task)
+            times.append(t / 30.0)
     img = torch.from_numpy(np.stack(imgs))
     batch = {
         OBS_HEAD: img,
@@ -89,6 +90,7 @@ def synthetic_episodes(T: int = 20, seed: int = 0):
         ACTION: torch.from_numpy(np.stack(acts)),
         "action_is_pad": torch.from_numpy(np.stack(pads)),
         TASK: tasks,
+        TIMESTAMP: torch.tensor(times, dtype=torch.float32),
     }
     a = batch[ACTION].reshape(-1, 31).numpy()
     s = batch[OBS_STATE].numpy()
@@ -138,6 +140,7 @@ def observation(batch, i: int) -> dict:
         OBS_WRIST: batch[OBS_WRIST][i].permute(1, 2, 0).numpy(),
         OBS_STATE: batch[OBS_STATE][i].numpy(),
         TASK: batch[TASK][i],
+        TIMESTAMP: batch[TIMESTAMP][i].numpy(),
     }
 
 
@@ -668,7 +671,7 @@ def test_learned_policy_adapter(name, data):
 
 
 @pytest.mark.parametrize("int8", [False, True], ids=["fp32", "int8"])
-@pytest.mark.parametrize("name", [*CONFIGS, "act_resnet18", "tiny_film"])
+@pytest.mark.parametrize("name", [*CONFIGS, "act_resnet18", "tiny_film", "tiny_time"])
 def test_traced_graph_gives_the_eager_chunks_for_every_instruction(name, int8, data):
     """LearnedPolicy(jit=True) runs a frozen TorchScript graph: the same chunks as eager PyTorch (also with
     batch norm in a ResNet, which freezing must not fold, and with the instruction modulating the conv
@@ -679,6 +682,7 @@ def test_traced_graph_gives_the_eager_chunks_for_every_instruction(name, int8, d
     cfg = {
         "act_resnet18": dict(CONFIGS["act"], backbone="resnet18"),
         "tiny_film": dict(CONFIGS["tiny"], film=True),
+        "tiny_time": dict(CONFIGS["tiny_tokens"], time_input=True),
     }.get(name) or CONFIGS[name]
     m = make_policy(cfg, norm, FEATURES)
     if name == "tiny_film":  # zero-initialized: give the modulation an effect
@@ -696,6 +700,47 @@ def test_traced_graph_gives_the_eager_chunks_for_every_instruction(name, int8, d
     np.testing.assert_allclose(new, eager.predict_chunk(o), atol=1e-5, rtol=0)
     if not m.has_token_head:  # continuous heads: any language change moves the chunk
         assert np.abs(new - traced.predict_chunk(observation(batch, 3))).max() > 1e-4
+    if m.uses_time:  # the episode time is an input of the graph too, not a constant of the trace
+        for t in (0.0, 4.0, 9.5):
+            o = dict(observation(batch, 3), **{TIMESTAMP: np.float32(t)})
+            np.testing.assert_allclose(traced.predict_chunk(o), eager.predict_chunk(o), atol=1e-5, rtol=0)
+
+
+def test_time_input_tells_apart_frames_that_differ_only_in_the_episode_time(data):
+    """The timed expert pauses (closing the fingers, holding): the same images and joint positions come
+    with different next actions at different times. Only a policy with ``time_input`` can fit that; it
+    then needs the time in every observation."""
+    batch, norm = data
+    n = 16
+    same = {
+        k: (v[:1].expand(n, *v.shape[1:]).contiguous() if torch.is_tensor(v) else [v[0]] * n)
+        for k, v in batch.items()
+    }
+    times = torch.linspace(0.0, 3.0, n)
+    later = (times > 1.5)[:, None, None]  # before 1.5 s hold still, then move to another posture
+    same[ACTION] = torch.where(later, batch[ACTION][30:31], batch[ACTION][:1]).expand(n, K, 31).contiguous()
+    same[TIMESTAMP] = times
+    err = {}
+    for time_input in (False, True):
+        torch.manual_seed(0)
+        m = make_policy(dict(CONFIGS["tiny"], time_input=time_input), norm, FEATURES)
+        assert m.uses_time is time_input
+        train_steps(m, same, 300, 3e-3)
+        err[time_input] = float((m.predict_chunk(same) - same[ACTION]).abs().mean())
+    gap = float((batch[ACTION][30] - batch[ACTION][0]).abs().mean())
+    assert err[False] > 0.3 * gap  # one answer for both halves: about half the gap off on average
+    assert err[True] < 0.2 * err[False], (err, gap)
+    pol = LearnedPolicy(m)
+    o = observation(batch, 0)
+    with pytest.raises(DataError, match="no 'timestamp'.*time_input=true"):
+        pol.predict_chunk({k: v for k, v in o.items() if k != TIMESTAMP})
+    with pytest.raises(DataError, match="expected one finite time >= 0 s"):
+        pol.predict_chunk(dict(o, **{TIMESTAMP: float("nan")}))
+    early, late = (pol.predict_chunk(dict(o, **{TIMESTAMP: np.float32(t)})) for t in (0.5, 2.5))
+    np.testing.assert_allclose(late, same[ACTION][-1].numpy(), atol=0.1 * gap + 1e-3)
+    assert np.abs(late - early).mean() > 0.5 * gap
+    with pytest.raises(DataError, match="batch has no 'timestamp'"):
+        m.predict_chunk({k: v for k, v in same.items() if k != TIMESTAMP})
 
 
 def test_given_language_features_of_the_wrong_shape_are_refused(data):
@@ -865,6 +910,8 @@ def test_resnet18_backbone_builds_and_pretrained_offline_fails_cleanly(data, mon
         ({"name": "act", "aux_target_weight": True}, "aux_target_weight"),
         ({"name": "tiny", "aux_language": 1}, "aux_language"),
         ({"name": "tiny", "film": "yes"}, "film"),
+        ({"name": "tiny", "time_input": "yes"}, "time_input"),
+        ({"name": "tiny", "time_scale": 0}, "time_scale"),
     ],
 )
 def test_bad_config_values_raise_config_error(cfg, match):

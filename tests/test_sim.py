@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from vla.errors import ConfigError
-from vla.keys import OBS_HEAD, OBS_STATE, OBS_WRIST, TASK
+from vla.keys import OBS_HEAD, OBS_STATE, OBS_WRIST, TASK, TIMESTAMP
 from vla.sim import objects as obj
 from vla.sim import randomization
 from vla.sim.assets import decimated_mesh, read_stl, weld
@@ -117,6 +117,7 @@ def test_scene_builds_and_resets_for_every_task(phys_env, name):
     assert phys_env.task.name == name and obs[TASK] == task.instruction
     assert obs[OBS_STATE].shape == (31,) and obs[OBS_STATE].dtype == np.float32
     assert OBS_HEAD not in obs  # physics only
+    assert obs[TIMESTAMP] == 0.0 and obs[TIMESTAMP].dtype == np.float32
     cond = phys_env.condition
     xy = {}
     for o in obj.OBJECTS:
@@ -131,7 +132,8 @@ def test_scene_builds_and_resets_for_every_task(phys_env, name):
                 assert np.linalg.norm(xy[a] - xy[b]) >= cond.min_separation
     # a second of holding the home posture disturbs nothing
     for _ in range(30):
-        _, reward, terminated, truncated, info = phys_env.step(phys_env.home_posture)
+        obs, reward, terminated, truncated, info = phys_env.step(phys_env.home_posture)
+    assert obs[TIMESTAMP] == pytest.approx(30 * phys_env.control_dt) == pytest.approx(info["time"])
     assert reward == 0.0 and not terminated and not truncated and not info["success"]
     assert all(not ev for ev in info["events"].values())
     assert np.allclose(phys_env.state(), phys_env.home_posture, atol=0.05)

@@ -14,6 +14,10 @@ ACTION = "action"
 """The 31 upper-body joint position targets, float32, radians (same order as the state)."""
 TASK = "task"
 """The typed instruction, a str."""
+TIMESTAMP = "timestamp"
+"""Episode time, float32 seconds since the episode's start (control step t / fps; LeRobot's per-frame
+``timestamp``). In every environment observation and training batch; only a policy built with
+``time_input`` (``vla.policies.tiny``) reads it."""
 TARGET_XY = "aux.target_xy"
 """The task's target object's start position on the table, float32 (2,): world-frame x, y in metres, from
 the episode's ``randomization`` (the same in every frame of an episode). A training label (the auxiliary

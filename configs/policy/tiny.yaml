@@ -12,6 +12,8 @@ hash_buckets: 4096
 aux_target_weight: 0.0     # > 0: auxiliary target-localization loss (vla/policies/target_aux.py; needs aux.target_xy)
 aux_language: false        # true: the auxiliary head also reads the instruction embedding (multi-task)
 film: false                # true: the instruction embedding modulates the conv stages (FiLM, multi-task)
+time_input: false          # true: the state MLP also reads the episode time (timestamp, s)
+time_scale: 10.0           # seconds that map to 1.0 of the time input
 channels: [16, 32, 64, 64]
 keypoints: 32
 state_hidden: 64

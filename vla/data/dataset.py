@@ -20,7 +20,7 @@ steps 1.. of such frames are flagged in ``action_is_pad`` too, so the loss skips
 Batches follow the policy batch contract (``vla.keys``):
 images uint8 (B, 3, H, W) RGB, ``observation.state`` float32 (B, 31) and ``action`` float32 (B, k, 31)
 in radians (raw, unnormalized: the policy normalizes inside), ``action_is_pad`` bool (B, k), ``task``
-list[str].
+list[str], ``timestamp`` float32 (B,) seconds since the episode's start (``frame_index / fps``).
 
 ``StepSampler`` makes the frames of a step a pure function of (seed, step), so a resumed run draws
 exactly the batches of an uninterrupted one, and DDP ranks take disjoint slices of the global batch.
@@ -44,7 +44,7 @@ import torch
 from vla.data.atomic import atomic_file, atomic_write_json
 from vla.data.lerobot import table_column
 from vla.errors import ConfigError, DataError
-from vla.keys import ACTION, DRIVEN, OBS_STATE, TARGET_XY, TASK
+from vla.keys import ACTION, DRIVEN, OBS_STATE, TARGET_XY, TASK, TIMESTAMP
 
 CACHE_FORMAT = 1
 """Bump when the cache layout changes: old caches are then ignored (they live under another key)."""
@@ -174,6 +174,7 @@ class ChunkRows:
         batch[ACTION] = torch.from_numpy(self.actions[action_rows])
         batch["action_is_pad"] = torch.from_numpy(is_pad)
         batch[TASK] = [self.tasks[t] for t in self.task_index[rows]]
+        batch[TIMESTAMP] = torch.from_numpy((self.frame_index[rows] / self.fps).astype(np.float32))
         if self.target_xy is not None:
             batch[TARGET_XY] = torch.from_numpy(self.target_xy[rows])
         return batch

@@ -4,7 +4,8 @@ adapter that feeds one numpy observation to a learned policy.
 Units: states and actions are joint radians (order ``vla.sim.robots.UPPER_BODY_JOINTS``) everywhere
 outside a model; images are uint8 RGB. A batch dict uses the canonical keys of :mod:`vla.keys`:
 ``observation.images.<cam>`` uint8 (B, 3, H, W), ``observation.state`` float32 (B, 31), ``action``
-float32 (B, k, 31) and ``action_is_pad`` bool (B, k) (training only), ``task`` list[str].
+float32 (B, k, 31) and ``action_is_pad`` bool (B, k) (training only), ``task`` list[str], and
+``timestamp`` float32 (B,) seconds since the episode's start (read only by policies with ``uses_time``).
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ import torch
 from torch import Tensor, nn
 
 from vla.errors import DataError
-from vla.keys import ACTION, OBS_STATE, TASK, TASK_FEATURES
+from vla.keys import ACTION, OBS_STATE, TASK, TASK_FEATURES, TIMESTAMP
 from vla.policies.config import PolicyConfig
 from vla.policies.normalize import Normalization
 
@@ -130,6 +131,8 @@ class VLAPolicy(nn.Module):
 
     name: ClassVar[str] = ""
     has_token_head: bool = False
+    uses_time: bool = False
+    """Whether the policy reads the episode time (``timestamp``, s) besides images, state and instruction."""
     int8_float_modules: tuple[str, ...] = ()
     """Names of ``nn.Linear`` submodules that int8 quantization keeps in float32
     (:func:`vla.policies.quantize.quantize_dynamic_int8`)."""
@@ -259,6 +262,23 @@ class VLAPolicy(nn.Module):
         if state.dim() != 2 or state.shape[1] != self.state_dim:
             raise DataError(f"'{OBS_STATE}' has shape {tuple(state.shape)}: expected (B, {self.state_dim})")
         return self.normalize_state(state)
+
+    def batch_time(self, batch: Mapping[str, Any]) -> Tensor:
+        """The episode time (B, 1) float32 seconds since the episode's start (``batch["timestamp"]``, (B,)
+        or (B, 1))."""
+        try:
+            t = batch[TIMESTAMP]
+        except KeyError:
+            raise DataError(
+                f"batch has no '{TIMESTAMP}' (the episode time in s): this policy was trained with the time "
+                "input, so its observations need it (vla's environment and datasets provide it)"
+            ) from None
+        b = batch[OBS_STATE].shape[0] if OBS_STATE in batch else t.shape[0]
+        if t.dim() == 1:
+            t = t.unsqueeze(1)
+        if t.shape != (b, 1):
+            raise DataError(f"'{TIMESTAMP}' has shape {tuple(t.shape)}: expected ({b},) seconds")
+        return t.float()
 
     @property
     def language_encoder(self) -> nn.Module:
@@ -458,6 +478,9 @@ class LearnedPolicy:
         }
         self._state = torch.empty((1, model.state_dim), dtype=torch.float32, device=self.device)
         self._batch: dict[str, Any] = {**self._images, OBS_STATE: self._state, TASK: [""]}
+        self.uses_time = bool(model.uses_time)
+        if self.uses_time:
+            self._batch[TIMESTAMP] = torch.zeros((1,), dtype=torch.float32, device=self.device)
         self.graph = None
         if jit:
             from vla.policies.graph import InferenceGraph
@@ -492,6 +515,19 @@ class LearnedPolicy:
             )
         self._state[0].copy_(torch.from_numpy(state))
         self._batch[TASK][0] = str(observation.get(TASK, ""))
+        if self.uses_time:
+            t = observation.get(TIMESTAMP)
+            if t is None:
+                raise DataError(
+                    f"observation has no '{TIMESTAMP}' (the episode time in s): the policy was trained with "
+                    "policy.time_input=true"
+                )
+            t = np.asarray(t, dtype=np.float64)
+            if t.size != 1 or not np.isfinite(t).all() or t.item() < 0:
+                raise DataError(
+                    f"observation '{TIMESTAMP}' is {t.tolist()!r}: expected one finite time >= 0 s"
+                )
+            self._batch[TIMESTAMP][0] = t.item()
         return self._batch
 
     def predict_chunk(self, observation: Mapping[str, Any]) -> np.ndarray:
@@ -539,4 +575,8 @@ def collate_observations(
         np.stack([np.asarray(o[OBS_STATE], np.float32) for o in observations])
     ).to(device)
     batch[TASK] = [str(o.get(TASK, "")) for o in observations]
+    if all(TIMESTAMP in o for o in observations):
+        batch[TIMESTAMP] = torch.tensor([float(o[TIMESTAMP]) for o in observations], dtype=torch.float32).to(
+            device
+        )
     return batch

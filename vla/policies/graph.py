@@ -20,7 +20,7 @@ import torch
 from torch import Tensor, nn
 
 from vla.errors import VLAError
-from vla.keys import OBS_STATE, TASK, TASK_FEATURES
+from vla.keys import OBS_STATE, TASK, TASK_FEATURES, TIMESTAMP
 from vla.policies.base import VLAPolicy
 
 CHECK_TOLERANCE = 1e-4
@@ -33,17 +33,21 @@ class GraphError(VLAError):
 
 class _Inputs(nn.Module):
     """``model.predict_chunk`` over positional tensors: one uint8 (1, 3, H, W) image per camera (the
-    model's ``image_keys`` order), the state (1, state_dim) radians and the language features
-    (1, out_dim) float32."""
+    model's ``image_keys`` order), the state (1, state_dim) radians, the episode time (1,) s when the model
+    ``uses_time``, and the language features (1, out_dim) float32."""
 
     def __init__(self, model: VLAPolicy) -> None:
         super().__init__()
         self.model = model
         self.keys = tuple(model.image_keys)
+        self.uses_time = bool(model.uses_time)
 
     def forward(self, *inputs: Tensor) -> Tensor:
-        batch: dict[str, Any] = dict(zip(self.keys, inputs[: len(self.keys)], strict=True))
-        batch[OBS_STATE] = inputs[-2]
+        n = len(self.keys)
+        batch: dict[str, Any] = dict(zip(self.keys, inputs[:n], strict=True))
+        batch[OBS_STATE] = inputs[n]
+        if self.uses_time:
+            batch[TIMESTAMP] = inputs[n + 1]
         batch[TASK_FEATURES] = inputs[-1]
         return self.model.predict_chunk(batch)
 
@@ -53,7 +57,8 @@ class InferenceGraph:
 
     model: a :class:`VLAPolicy` (float32 or int8-quantized), put in eval mode; its weights must not change
     afterwards. Call it with the batch :class:`vla.policies.base.LearnedPolicy` builds (uint8 (1, 3, H, W)
-    per image key, ``observation.state`` (1, state_dim) radians, ``task`` a one-element list) and get the
+    per image key, ``observation.state`` (1, state_dim) radians, ``timestamp`` (1,) s for a model that
+    ``uses_time``, ``task`` a one-element list) and get the
     (1, k, action_dim) chunk in radians. Raises :class:`GraphError` when tracing fails or when the graph's
     chunk on a random check input differs from the eager model's by more than ``CHECK_TOLERANCE``.
     """
@@ -68,7 +73,9 @@ class InferenceGraph:
         images = [torch.randint(0, 256, (1, 3, h, w), generator=g, dtype=torch.uint8) for _ in self.keys]
         noise = torch.randn(model.state_dim, generator=g)
         state = (model.state_mean.cpu() + model.state_std.cpu() * noise).unsqueeze(0)
-        example = [t.to(self.device) for t in (*images, state.float())]
+        self.uses_time = bool(model.uses_time)
+        times = (torch.full((1,), 2.5),) if self.uses_time else ()
+        example = [t.to(self.device) for t in (*images, state.float(), *times)]
         text = "pick up the red cup"
         with torch.inference_mode():
             example.append(self.language(text))
@@ -79,7 +86,10 @@ class InferenceGraph:
                     # optimize_numerics=False: no conv-batchnorm folding and the like, so the graph computes
                     # what the eager model does (with folding, int8 ACT-resnet18 moved by 0.056 rad)
                     self.graph = torch.jit.freeze(traced.eval(), optimize_numerics=False)
-                batch = {**dict(zip(self.keys, example, strict=False)), OBS_STATE: example[-2], TASK: [text]}
+                n = len(self.keys)
+                batch = {**dict(zip(self.keys, example, strict=False)), OBS_STATE: example[n], TASK: [text]}
+                if self.uses_time:
+                    batch[TIMESTAMP] = example[n + 1]
                 eager = self.model.predict_chunk(batch)
                 for _ in range(2):  # the profiling executor specializes the graph on its first runs
                     out = self.graph(*example)
@@ -108,4 +118,5 @@ class InferenceGraph:
         texts = batch[TASK]
         text = texts if isinstance(texts, str) else texts[0]
         images = [batch[k] for k in self.keys]
-        return self.graph(*images, batch[OBS_STATE], self.language(str(text)))
+        times = (batch[TIMESTAMP],) if self.uses_time else ()
+        return self.graph(*images, batch[OBS_STATE], *times, self.language(str(text)))

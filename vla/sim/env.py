@@ -3,7 +3,8 @@
 Action: 31 absolute joint position targets (rad, order ``vla.sim.robots.UPPER_BODY_JOINTS``), clipped
 to the joint limits, held for one control step of ``sim.substeps`` physics steps (default 16 x 1/480 s
 = 1/30 s). Observation: ``{OBS_HEAD, OBS_WRIST: uint8 (H, W, 3) RGB, OBS_STATE: float32 (31,) joint
-positions (rad), TASK: instruction str}``; image keys are absent for cameras that are off.
+positions (rad), TASK: instruction str, TIMESTAMP: float32 episode time (s, control steps x control_dt)}``;
+image keys are absent for cameras that are off.
 
 Frames: world frame (origin on the floor under the pelvis, x forward, y left, z up); with the fixed
 pelvis it is also the robot frame.
@@ -16,7 +17,7 @@ import math
 import numpy as np
 
 from vla.errors import ConfigError
-from vla.keys import OBS_HEAD, OBS_STATE, OBS_WRIST, TASK
+from vla.keys import OBS_HEAD, OBS_STATE, OBS_WRIST, TASK, TIMESTAMP
 from vla.sim import objects as obj
 from vla.sim import randomization
 from vla.sim.balance import make_rig
@@ -299,6 +300,7 @@ class G1TableEnv:
                 obs[CAMERA_KEYS[name]] = self.renderer.render(self._data, name)
         obs[OBS_STATE] = self.state()
         obs[TASK] = self.instruction
+        obs[TIMESTAMP] = np.float32(self._steps * self.control_dt)
         return obs
 
     def close(self) -> None:

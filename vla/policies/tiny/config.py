@@ -29,6 +29,11 @@ class TinyConfig(PolicyConfig):
       names: the keypoints alone cannot say which one that is.
     film: the instruction embedding modulates every conv stage (FiLM: a per-channel scale and shift after
       each GroupNorm, zero-initialized), so that the keypoints themselves can follow the named object.
+    time_input: the state MLP also reads the episode time (``timestamp``, s, scaled by ``1 / time_scale``).
+      The expert is a timed planner (segment durations jittered by 10%), so the time tells the phase where
+      the joint positions repeat: the pauses of the close and hold segments, the slow ends of each
+      minimum-jerk move. The policy then needs the time in every observation.
+    time_scale: seconds that map to 1.0 of the time input (about a pick's length).
     """
 
     name: ClassVar[str] = "tiny"
@@ -46,6 +51,8 @@ class TinyConfig(PolicyConfig):
     dropout: float = 0.0
     aux_language: bool = False
     film: bool = False
+    time_input: bool = False
+    time_scale: float = 10.0
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -61,6 +68,15 @@ class TinyConfig(PolicyConfig):
         _check_token_head(self)
         _check(isinstance(self.aux_language, bool), "aux_language", self.aux_language, "true | false")
         _check(isinstance(self.film, bool), "film", self.film, "true | false")
+        _check(isinstance(self.time_input, bool), "time_input", self.time_input, "true | false")
+        _check(
+            isinstance(self.time_scale, (int, float))
+            and not isinstance(self.time_scale, bool)
+            and self.time_scale > 0,
+            "time_scale",
+            self.time_scale,
+            "seconds > 0",
+        )
         _check(
             isinstance(self.dropout, (int, float)) and 0 <= self.dropout < 1,
             "dropout",

@@ -7,6 +7,8 @@ MLP, an instruction embedding (hashed by default) and an MLP trunk, with a conti
   token policy. Far fewer parameters than a dense k x 31 x 256 output layer.
 - ``film``: the instruction embedding modulates every conv stage (FiLM, as RT-1 and BC-Z), so that the
   keypoints can follow the object the instruction names rather than every object in view.
+- ``time_input``: the state MLP also reads the episode time (``timestamp``, s), which tells the timed
+  expert's phase where the joint positions repeat.
 - ``aux_target_weight > 0``: during training an MLP on the keypoints (with ``aux_language``, also the
   instruction embedding) predicts the target object's start position (``aux.target_xy``), and its mean
   squared error joins the loss (:mod:`vla.policies.target_aux`). Inference never runs it.
@@ -55,7 +57,9 @@ class TinyPolicy(TargetAuxMixin, TokenHeadMixin, VLAPolicy):
         self.cnn = small_cnn(tuple(config.channels))
         fmap = feature_map_size(self.cnn, features.image_size)
         self.keypoints = SpatialSoftmax(config.channels[-1], config.keypoints, fmap)
-        self.state_mlp = nn.Sequential(nn.Linear(features.state_dim, config.state_hidden), nn.ReLU())
+        self.uses_time = config.time_input
+        state_in = features.state_dim + (1 if self.uses_time else 0)
+        self.state_mlp = nn.Sequential(nn.Linear(state_in, config.state_hidden), nn.ReLU())
         self.language = build_language_encoder(
             config.language,
             dim=config.lang_dim,
@@ -107,7 +111,10 @@ class TinyPolicy(TargetAuxMixin, TokenHeadMixin, VLAPolicy):
         instruction embedding (B, lang_dim)): the trunk's output and two of its inputs."""
         images = self.batch_images(batch)
         b = images[0].shape[0]
-        state = self.state_mlp(self.batch_state(batch))
+        state = self.batch_state(batch)
+        if self.uses_time:
+            state = torch.cat([state, self.batch_time(batch) / self.config.time_scale], dim=1)
+        state = self.state_mlp(state)
         lang = self.lang_proj(self.batch_language(batch, b, state.device)).to(state.dtype)
         x = self.normalizer(torch.cat(images, dim=0) if self.n_cams > 1 else images[0])
         if self.film is None:
