@@ -739,6 +739,11 @@ def test_time_input_tells_apart_frames_that_differ_only_in_the_episode_time(data
     early, late = (pol.predict_chunk(dict(o, **{TIMESTAMP: np.float32(t)})) for t in (0.5, 2.5))
     np.testing.assert_allclose(late, same[ACTION][-1].numpy(), atol=0.1 * gap + 1e-3)
     assert np.abs(late - early).mean() > 0.5 * gap
+    # GRPO's path: recorded observations collated into one batch keep their times
+    coll = collate_observations(
+        [dict(o, **{TIMESTAMP: np.float32(t)}) for t in (0.5, 2.5)], cameras=FEATURES.cameras
+    )
+    np.testing.assert_allclose(m.predict_chunk(coll).numpy(), np.stack([early, late]), atol=1e-5, rtol=0)
     with pytest.raises(DataError, match="batch has no 'timestamp'"):
         m.predict_chunk({k: v for k, v in same.items() if k != TIMESTAMP})
 
