@@ -13,6 +13,17 @@
 # ensemble (m=0.1), the first 150 test episodes from seed 100000 (30 per task), against the base's
 # 4/150 with this seed; the two seeds together against the base's 23/300.
 # Planned in session 27, before it ran.
+# Measured (session 27, 2-core machine, beside the seed-0 run, one core each):
+#   train 18,000 updates in 56.1 min (5.3 updates/s); validation CE 1.005 (tiny_film_multi300_2core_seed1
+#   1.014), target error 2.02 cm (2.00).
+#   Closed loop, ensemble m=0.1, the first 150 test episodes: 4/150 (2.7%, CI 1.0-6.7%; box 4, the other
+#   four tasks 0), as the base with this seed (4/150). no_grasp 116 (the base 126), knocked_over 28 (10),
+#   stopped_short 1, dropped 1; the target was touched in 39 episodes (70) and grasped in 9 (12).
+#   459 policy calls per episode, 3.0 ms p50; 7.1 min for the eval (the seed-0 run still training).
+#   vla eval checkpoint=data/experiments/tiny_film_multi300_time_seed1/tiny_tokens_film task=all
+#     condition=nominal episodes=150 seed=100000 workers=2 sim.image_size=64 executor=ensemble
+#     executor.m=0.1 out=data/experiments/tiny_film_multi300_time_seed1/eval/nominal_ensemble0.1_150
+#   The two seeds: 10/300 against the base's 23/300 (tiny_film_multi300_time has the reading).
 name: tiny_film_multi300_time_seed1
 root: data/experiments/tiny_film_multi300_time_seed1
 stages:
