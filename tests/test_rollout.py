@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from vla.errors import ConfigError, VLAError
-from vla.keys import OBS_HEAD, OBS_STATE, OBS_WRIST, TASK
+from vla.keys import OBS_HEAD, OBS_STATE, OBS_WRIST, TASK, TIMESTAMP
 from vla.rollout.executor import EnsembleExecutor, ExecutorConfig, RecedingExecutor, make_executor
 from vla.rollout.runner import EpisodeResult, run_episode
 from vla.rollout.workers import EpisodeJob, PolicySpec, RolloutError, RolloutPool, RolloutSpec, run_jobs
@@ -375,9 +375,13 @@ def test_cameras_render_only_for_the_policy_calls(env):
     assert frames_lazy == 3 * cams  # the reset observation and the two re-plan steps
     assert frames_full == 13 * cams  # reset + every one of the 12 steps
     for a, b in zip(seen_lazy, seen_full, strict=True):
-        assert set(a) == set(b) == {OBS_HEAD, OBS_WRIST, OBS_STATE}
+        assert set(a) == set(b) == {OBS_HEAD, OBS_WRIST, OBS_STATE, TIMESTAMP}
         for key in a:
             np.testing.assert_array_equal(a[key], b[key])
+    # the calls at steps 0, 5 and 10 see the episode time of those steps
+    assert [float(o[TIMESTAMP]) for o in seen_lazy] == pytest.approx(
+        [0.0, 5 * env.control_dt, 10 * env.control_dt]
+    )
     ra, rb = lazy.row(), full.row()
     ra.pop("timings"), rb.pop("timings")
     assert ra == rb
