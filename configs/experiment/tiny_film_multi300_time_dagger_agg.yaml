@@ -16,6 +16,17 @@
 # Planned in session 27, before it ran and after tiny_film_multi300_time scored 6/150 on these episodes
 # (tiny_film_multi300_2core, without the time, 19/150): the question is whether DAgger helps a policy
 # that can represent its labels, against the same fine-tune without them.
+# Measured (session 27, 2-core machine): fine-tune 6,000 updates in 13.7 min on 1,328 training episodes
+#   (401,292 frames); validation (50 episodes of both datasets) CE 0.950, target error 2.03 cm.
+#   Closed loop, ensemble m=0.1, the first 150 test episodes: 7/150 (4.7%, CI 2.3-9.3%; cup 2, box 5, the
+#   other three tasks 0); knocked_over 44, no_grasp 80, stopped_short 14, dropped 3, timeout 2; the target
+#   was touched in 124 episodes and grasped in 16. 455 policy calls per episode, 2.5 ms p50; 4.8 min.
+#   vla eval checkpoint=data/experiments/tiny_film_multi300_time_dagger_agg/tiny_tokens_film task=all
+#     condition=nominal episodes=150 seed=100000 workers=2 sim.image_size=64 executor=ensemble
+#     executor.m=0.1 out=data/experiments/tiny_film_multi300_time_dagger_agg/eval/nominal_ensemble0.1_150
+#   Its control (tiny_film_multi300_time_dagger_control) 10/150 (touched 133, grasped 25), the start 6/150
+#   (131, 14). As without the time (14/150 against the control's 20/150), the DAgger round does not beat
+#   the same fine-tune on the expert data alone: the time-indexed labels are not why DAgger does not help.
 name: tiny_film_multi300_time_dagger_agg
 root: data/experiments/tiny_film_multi300_time_dagger_agg
 stages:
