@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
+import torch.nn.functional as F
 
 from vla.errors import ConfigError, DataError
 from vla.keys import ACTION, OBS_HEAD, OBS_STATE, OBS_WRIST, TARGET_XY, TASK, TIMESTAMP
@@ -32,6 +33,8 @@ from vla.policies import (
     state_dict_from_safetensors,
     state_dict_to_safetensors,
 )
+from vla.policies.linear_ce import linear_cross_entropy
+from vla.policies.token.model import token_loss
 from vla.policies.tokens import discretize, sample_tokens, undiscretize
 
 # flush-denormal mode (set in the fixture, as the trainer does) makes numpy warn once about subnormals
@@ -589,6 +592,52 @@ def test_discretization_round_trip_within_half_a_bin():
         t = discretize(x, n_bins)
         assert t.min().item() == 0 and t.max().item() == n_bins - 1
     assert discretize(torch.tensor([-5.0, 5.0]), 256).tolist() == [0, 255]
+
+
+@pytest.mark.parametrize("bias", [True, False], ids=["bias", "no_bias"])
+@pytest.mark.parametrize("eps", [0.0, 0.1])
+def test_linear_cross_entropy_equals_linear_then_cross_entropy(bias, eps):
+    g = torch.Generator().manual_seed(0)
+    h = torch.randn(300, 16, generator=g, dtype=torch.float64).float().requires_grad_()
+    lin = torch.nn.Linear(16, 256, bias=bias)
+    target = torch.randint(0, 256, (300,), generator=g)
+    row_w = torch.rand(300, generator=g)  # as the valid-step mask and mean weight each row
+    params = [h, *lin.parameters()]
+    ref = F.cross_entropy(lin(h), target, reduction="none", label_smoothing=eps)
+    ref_grads = torch.autograd.grad((ref * row_w).sum(), params)
+    ce, argmax = linear_cross_entropy(h, lin.weight, lin.bias, target, eps)
+    grads = torch.autograd.grad((ce * row_w).sum(), params)
+    torch.testing.assert_close(ce, ref, rtol=1e-5, atol=1e-5)
+    for got, want in zip(grads, ref_grads, strict=True):
+        torch.testing.assert_close(got, want, rtol=1e-4, atol=1e-6)
+    assert torch.equal(argmax, lin(h).argmax(1)) and not argmax.requires_grad
+    # its saved probabilities become the gradient in place: a second backward pass is refused
+    ce, _ = linear_cross_entropy(h, lin.weight, lin.bias, target, eps)
+    loss = ce.sum()
+    loss.backward(retain_graph=True)
+    with pytest.raises(RuntimeError, match="back-propagated once"):
+        loss.backward()
+
+
+def test_tiny_token_loss_is_the_cross_entropy_of_its_logits(data):
+    batch, norm = data
+    m = build("tiny_tokens", norm)
+    params = list(m.parameters())
+    out = m(batch)
+    grads = torch.autograd.grad(out["loss"], params, allow_unused=True)
+    m.fused_token_loss = False
+    ref = m(batch)
+    ref_grads = torch.autograd.grad(ref["loss"], params, allow_unused=True)
+    target, valid = m.batch_targets(batch)
+    direct = token_loss(m._logits(m._features(batch)), target, valid, m.n_bins)
+    for key in ("loss", "accuracy", "l1"):
+        torch.testing.assert_close(out[key], ref[key], rtol=1e-5, atol=1e-6)
+        torch.testing.assert_close(ref[key], direct[key])
+    assert out["loss"].item() > 1.0  # an untrained head: a loss the comparison could get wrong
+    for got, want in zip(grads, ref_grads, strict=True):
+        assert (got is None) == (want is None)
+        if got is not None:
+            torch.testing.assert_close(got, want, rtol=1e-4, atol=1e-7)
 
 
 def test_sampled_tokens_follow_the_tempered_softmax_and_never_draw_an_impossible_bin():

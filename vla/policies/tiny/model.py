@@ -38,7 +38,7 @@ from vla.policies.encoders.vision import (
 from vla.policies.normalize import Normalization
 from vla.policies.target_aux import TargetAuxMixin
 from vla.policies.tiny.config import TinyConfig
-from vla.policies.token.model import token_loss
+from vla.policies.token.model import linear_token_loss, token_loss
 from vla.policies.tokens import undiscretize
 
 
@@ -51,6 +51,10 @@ class TinyPolicy(TargetAuxMixin, TokenHeadMixin, VLAPolicy):
         super().__init__(config, normalization, features)
         self.config: TinyConfig = config
         self.has_token_head = config.head == "tokens"
+        self.fused_token_loss = True
+        """Training loss through :func:`~vla.policies.token.model.linear_token_loss` (the same values as
+        :func:`~vla.policies.token.model.token_loss` on the logits, with fewer passes over them);
+        ``scripts/bench_tiny_update.py`` times both."""
         self.n_bins = config.n_bins
         self.n_cams = len(config.cameras)
         self.normalizer = ImageNormalizer()
@@ -127,10 +131,14 @@ class TinyPolicy(TargetAuxMixin, TokenHeadMixin, VLAPolicy):
     def _features(self, batch: Mapping[str, Any]) -> Tensor:
         return self._encode(batch)[0]
 
-    def _logits(self, h: Tensor) -> Tensor:
+    def _codes(self, h: Tensor) -> Tensor:
+        """(B, k, action_dim, token_dim): the per-(step, DOF) codes that the shared ``bins`` Linear reads."""
         b = h.shape[0]
         code = self.code(h).view(b, -1, self.config.token_dim) + self.slot_embed
-        return self.bins(F.gelu(code)).view(b, self.chunk_size, self.action_dim, self.n_bins)
+        return F.gelu(code).view(b, self.chunk_size, self.action_dim, self.config.token_dim)
+
+    def _logits(self, h: Tensor) -> Tensor:
+        return self.bins(self._codes(h))
 
     def token_logits(self, batch_obs: Mapping[str, Any]) -> Tensor:
         """(B, k, action_dim, n_bins) logits (``head=tokens`` only)."""
@@ -142,7 +150,11 @@ class TinyPolicy(TargetAuxMixin, TokenHeadMixin, VLAPolicy):
         target, valid = self.batch_targets(batch)
         h, kp, lang = self._encode(batch)
         if self.has_token_head:
-            out = token_loss(self._logits(h), target, valid, self.n_bins, self.config.label_smoothing)
+            ls = self.config.label_smoothing
+            if self.fused_token_loss:
+                out = linear_token_loss(self._codes(h), self.bins, target, valid, self.n_bins, ls)
+            else:
+                out = token_loss(self._logits(h), target, valid, self.n_bins, ls)
         else:
             pred = self.out(h).view(-1, self.chunk_size, self.action_dim)
             l1 = masked_l1(pred, target, valid)

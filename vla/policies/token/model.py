@@ -18,6 +18,7 @@ from torch import Tensor, nn
 
 from vla.policies.base import PolicyFeatures, TokenHeadMixin, VLAPolicy
 from vla.policies.core import ObservationTransformer, build_target_aux, target_features
+from vla.policies.linear_ce import linear_cross_entropy
 from vla.policies.normalize import Normalization
 from vla.policies.target_aux import TargetAuxMixin
 from vla.policies.token.config import TokenConfig
@@ -37,11 +38,36 @@ def token_loss(
     ce = F.cross_entropy(
         logits.float().reshape(-1, nb), target.reshape(-1), reduction="none", label_smoothing=label_smoothing
     ).view(b, k, a)
+    with torch.no_grad():
+        pred = logits.argmax(-1)
+    return _token_terms(ce, pred, target, target_norm, valid, n_bins)
+
+
+def linear_token_loss(
+    codes: Tensor,
+    linear: nn.Linear,
+    target_norm: Tensor,
+    valid: Tensor,
+    n_bins: int,
+    label_smoothing: float = 0.0,
+) -> dict[str, Tensor]:
+    """:func:`token_loss` of the logits ``linear(codes)`` (codes (B, k, A, D), ``linear``: D -> n_bins,
+    shared by every token), through :func:`~vla.policies.linear_ce.linear_cross_entropy`, which never
+    builds the logits' separate softmax and gradient tensors. The same terms to float32 rounding."""
+    target = discretize(target_norm, n_bins)
+    b, k, a, d = codes.shape
+    ce, pred = linear_cross_entropy(codes.reshape(-1, d), linear.weight, linear.bias, target, label_smoothing)
+    return _token_terms(ce.view(b, k, a), pred.view(b, k, a), target, target_norm, valid, n_bins)
+
+
+def _token_terms(
+    ce: Tensor, pred: Tensor, target: Tensor, target_norm: Tensor, valid: Tensor, n_bins: int
+) -> dict[str, Tensor]:
+    a = ce.shape[2]
     w = valid.unsqueeze(-1).float()
     denom = (valid.sum().clamp_min(1) * a).float()
     loss = (ce * w).sum() / denom
     with torch.no_grad():
-        pred = logits.argmax(-1)
         acc = ((pred == target).float() * w).sum() / denom
         l1 = ((undiscretize(pred, n_bins) - target_norm).abs() * w).sum() / denom
     return {"loss": loss, "ce": loss.detach(), "accuracy": acc, "l1": l1}
