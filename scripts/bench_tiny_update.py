@@ -84,7 +84,7 @@ def main() -> None:
     losses = {}
     for fused in (True, False):
         policy.fused_token_loss = fused
-        losses[fused] = float(policy(batch)["loss"])
+        losses[fused] = policy(batch)["loss"].item()
     if abs(losses[True] - losses[False]) > 1e-4 * abs(losses[False]):
         raise SystemExit(f"error: the two losses differ: {losses[True]} (fused) against {losses[False]}")
 

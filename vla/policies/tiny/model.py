@@ -4,7 +4,8 @@ MLP, an instruction embedding (hashed by default) and an MLP trunk, with a conti
 - ``head=continuous``: Linear -> (k, 31) normalized actions; L1 on unpadded chunk steps.
 - ``head=tokens``: factorized classification head: Linear -> (k * 31, token_dim) codes, plus a learned
   per-(step, DOF) embedding, GELU, then one shared Linear(token_dim, 256) -> logits; cross-entropy as the
-  token policy. Far fewer parameters than a dense k x 31 x 256 output layer.
+  token policy, trained through the fused Linear + cross-entropy of :mod:`vla.policies.linear_ce`. Far
+  fewer parameters than a dense k x 31 x 256 output layer.
 - ``film``: the instruction embedding modulates every conv stage (FiLM, as RT-1 and BC-Z), so that the
   keypoints can follow the object the instruction names rather than every object in view.
 - ``time_input``: the state MLP also reads the episode time (``timestamp``, s), which tells the timed
