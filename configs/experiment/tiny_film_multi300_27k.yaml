@@ -12,7 +12,8 @@
 # validation and checkpoints every 6,750. Eval: greedy with the temporal ensemble (m=0.1), the first
 # 150 test episodes from seed 100000 (30 per task), as the recipe's three seeds were scored there:
 # 19/150, 4/150 and 8/150 (31/450, 6.9%).
-# Planned in session 28, before it ran.
+# Planned in session 28, before it ran. Added while it trained, before any eval: the other 350 of the 500
+# test episodes (seeds 100150..100499), so that with the first 150 it compares with the 2core run's 59/500.
 name: tiny_film_multi300_27k
 root: data/experiments/tiny_film_multi300_27k
 stages:
@@ -43,3 +44,14 @@ stages:
       executor: ensemble
       executor.m: 0.1
       out: ${root}/eval/nominal_ensemble0.1_150
+  - eval:
+      checkpoint: ${root}/tiny_tokens_film
+      task: all
+      condition: nominal
+      episodes: 350
+      seed: 100150
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/nominal_ensemble0.1_150to500
