@@ -42,7 +42,7 @@ class LinearCrossEntropy(torch.autograd.Function):
             lse = total.log_().add_(m).squeeze(1)
             ce = lse - picked if mean_z is None else lse - (1.0 - eps) * picked - eps * mean_z
         ctx.save_for_backward(h, weight, target, p)
-        ctx.label_smoothing, ctx.has_bias, ctx.spent = eps, bias is not None, False
+        ctx.label_smoothing, ctx.bias_dtype, ctx.spent = eps, None if bias is None else bias.dtype, False
         ctx.mark_non_differentiable(argmax)
         return ce, argmax
 
@@ -66,7 +66,7 @@ class LinearCrossEntropy(torch.autograd.Function):
             need_h, need_w, need_b = ctx.needs_input_grad[:3]
             grad_h = (dz @ weight.float()).to(h.dtype) if need_h else None
             grad_w = (dz.T @ h.float()).to(weight.dtype) if need_w else None
-            grad_b = dz.sum(0).to(weight.dtype) if (need_b and ctx.has_bias) else None
+            grad_b = dz.sum(0).to(ctx.bias_dtype) if (need_b and ctx.bias_dtype is not None) else None
         return grad_h, grad_w, grad_b, None, None
 
 
