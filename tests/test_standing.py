@@ -255,3 +255,43 @@ def test_a_blocked_descent_re_grasps_instead_of_pushing(env):
     assert lag > ExpertConfig().block_tolerance  # it pressed on while held above its plan
     with pytest.raises(ConfigError, match="block_tolerance"):
         ExpertConfig(block_tolerance=0.0)
+
+
+@pytest.mark.slow
+def test_every_stage_runs_unchanged_with_the_standing_robot(tmp_path):
+    """collect -> convert -> train -> eval -> grpo with ``robot=g1_standing`` (the real CLI, small sizes);
+    the checkpoint carries its robot, so a fixed-pelvis eval refuses it even with the dataset gone."""
+    import json
+    import shutil
+
+    from cli_helpers import ok, one_error_line, vla
+
+    from vla.data.episodes import list_episodes, read_episode
+
+    small = ["sim.image_size=32", "task=pick_red_cup", "progress=false"]
+    raw, ds, ck = tmp_path / "raw", tmp_path / "ds", tmp_path / "ck"
+    ok(vla("collect", "robot=g1_standing", "episodes=1", "seed=0", "workers=1", f"out={raw}", *small))
+    (episode,) = list_episodes(raw)
+    ep = read_episode(episode, images=False)
+    assert ep.robot == "g1_standing" and ep.success
+    ok(vla("convert", f"raw={raw}", f"out={ds}", "seed=0", "progress=false"))
+    assert json.loads((ds / "meta/info.json").read_text())["robot_type"] == "g1_standing"
+    train = ["policy=tiny", "policy.head=tokens", "steps=2", "batch_size=4", "val_episodes=0"]
+    ok(vla("train", *train, f"dataset={ds}", f"out={ck}", "seed=0", "wandb.mode=disabled", "progress=false"))
+    meta = json.loads((ck / "checkpoints/last/meta.json").read_text())
+    assert meta["robot"] == "g1_standing" and meta["fps"] == 30
+
+    # the untrained policy's arm sweeps knock the objects over within 2 s; the balance layer keeps it up
+    run = ["task.max_seconds=2", "seed=100000", "workers=1", *small]
+    ok(vla("eval", "robot=g1_standing", f"checkpoint={ck}", "episodes=1", f"out={tmp_path / 'ev'}", *run))
+    (row,) = [json.loads(x) for x in (tmp_path / "ev/episodes.jsonl").read_text().splitlines()]
+    assert row["failure_mode"] != "fell" and not row["stats"]["fell"], row
+    grpo = ["iterations=1", "groups=1", "group_size=2", "group_budget=2", "wandb.mode=disabled"]
+    ok(vla("grpo", "robot=g1_standing", f"checkpoint={ck}", f"out={tmp_path / 'grpo'}", *grpo, *run))
+    assert json.loads((tmp_path / "grpo/checkpoints/last/meta.json").read_text())["robot"] == "g1_standing"
+
+    shutil.rmtree(ds)  # the check must not depend on the dataset being there
+    for src in (ck, tmp_path / "grpo"):
+        line = one_error_line(vla("eval", f"checkpoint={src}", "episodes=1", f"out={tmp_path / 'x'}", *run))
+        assert "robot g1_standing (checkpoint's dataset) vs robot=g1_fixed" in line, line
+    assert not (tmp_path / "x").exists()

@@ -236,6 +236,8 @@ class ChunkDataset(ChunkRows):
         self.info = _read_info(self.root)
         self.stats = _read_stats(self.root)
         self.fps = int(self.info["fps"])
+        self.robot: str | None = self.info.get("robot_type")
+        """The robot configuration the episodes were collected with (``robot_type``), when recorded."""
         feats = self.info["features"]
         dataset_cameras = [
             k.split(".", 2)[2] for k, v in feats.items() if k.startswith("observation.images.")
@@ -458,11 +460,12 @@ class ConcatChunkDataset(ChunkRows):
                 if a != b:
                     raise DataError(f"datasets {first.root} and {p.root} differ in {what} ({a} vs {b})")
         self.parts = parts
-        self.chunk_size, self.driven_chunk, self.cameras, self.fps = (
+        self.chunk_size, self.driven_chunk, self.cameras, self.fps, self.robot = (
             first.chunk_size,
             first.driven_chunk,
             first.cameras,
             first.fps,
+            first.robot,
         )
         self.roots = tuple(p.root for p in parts)
         frames = np.array([p.num_frames for p in parts], dtype=np.int64)

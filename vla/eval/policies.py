@@ -155,7 +155,7 @@ class PolicyLoader:
             params=params,
             features=used,
             robot=meta.get("robot") or info.get("robot_type"),
-            fps=info.get("fps"),
+            fps=meta.get("fps") or info.get("fps"),
             source=str(src),
         )
 

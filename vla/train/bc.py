@@ -580,7 +580,11 @@ class _Trainer:
             }
             to_save = self.ema.module if self.ema is not None else self.model
             extra = {
-                "dataset": str(self.ds.roots[0]),  # eval reads the robot and fps from its meta/info.json
+                "dataset": str(self.ds.roots[0]),
+                # what eval checks the environment against, kept with the weights so that the check
+                # holds where the dataset is not (a checkpoint handed to another machine)
+                "robot": self.ds.robot,
+                "fps": self.ds.fps,
                 **({"datasets": [str(r) for r in self.ds.roots]} if len(self.ds.roots) > 1 else {}),
                 "train_loss": train_loss,
                 "val_loss": val_loss,

@@ -518,7 +518,10 @@ class GRPOTrainer:
         from vla.policies.checkpoint import save_checkpoint
         from vla.train.state import capture_rng
 
-        extra = {k: self.source_meta[k] for k in ("dataset", "robot", "train") if k in self.source_meta}
+        extra = {k: self.source_meta[k] for k in ("dataset", "train") if k in self.source_meta}
+        # fine-tuned in this environment (load_fitting checked that the source fits it)
+        extra["robot"] = self.source_meta.get("robot") or self.cfg.robot.name
+        extra["fps"] = self.source_meta.get("fps") or 1.0 / self.cfg.sim.control_dt
         extra["grpo"] = {
             "source": str(self.source),
             "iteration": iteration,
