@@ -11,7 +11,9 @@
 # stage. Eval: greedy with the temporal ensemble (m=0.1) on the first 150 test episodes (seeds
 # 100000..100149, 30 per task), where the fixed-pelvis recipe scores 19/150, 4/150 and 8/150 with training
 # seeds 0, 1 and 2 (31/450) and 14/150 at 27,000 updates. One training seed, so the comparison is read
-# against that spread.
+# against that spread. Added while it trained, before any eval: the other 350 test episodes (seeds
+# 100150..100499), so that all 500 compare with the fixed-pelvis recipe's 59/500 (seed 0, 18,000 updates)
+# and 44/500 (27,000 updates).
 name: tiny_film_multi300_standing
 root: data/experiments/tiny_film_multi300_standing
 stages:
@@ -74,3 +76,15 @@ stages:
       video: true
       video_episodes: 1
       out: ${root}/eval/nominal_ensemble0.1_150
+  - eval:
+      robot: g1_standing
+      checkpoint: ${root}/tiny_tokens_film
+      task: all
+      condition: nominal
+      episodes: 350
+      seed: 100150
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/nominal_ensemble0.1_150to500
