@@ -720,7 +720,7 @@ def test_learned_policy_adapter(name, data):
 
 
 @pytest.mark.parametrize("int8", [False, True], ids=["fp32", "int8"])
-@pytest.mark.parametrize("name", [*CONFIGS, "act_resnet18", "tiny_film", "tiny_time"])
+@pytest.mark.parametrize("name", [*CONFIGS, "act_resnet18", "tiny_film", "act_film", "tiny_time"])
 def test_traced_graph_gives_the_eager_chunks_for_every_instruction(name, int8, data):
     """LearnedPolicy(jit=True) runs a frozen TorchScript graph: the same chunks as eager PyTorch (also with
     batch norm in a ResNet, which freezing must not fold, and with the instruction modulating the conv
@@ -731,11 +731,14 @@ def test_traced_graph_gives_the_eager_chunks_for_every_instruction(name, int8, d
     cfg = {
         "act_resnet18": dict(CONFIGS["act"], backbone="resnet18"),
         "tiny_film": dict(CONFIGS["tiny"], film=True),
+        "act_film": dict(CONFIGS["act"], film=True),
         "tiny_time": dict(CONFIGS["tiny_tokens"], time_input=True),
     }.get(name) or CONFIGS[name]
     m = make_policy(cfg, norm, FEATURES)
     if name == "tiny_film":  # zero-initialized: give the modulation an effect
         torch.nn.init.normal_(m.film.weight, std=0.5)
+    if name == "act_film":
+        torch.nn.init.normal_(m.core.film.weight, std=0.5)
     if int8:
         m = quantize_dynamic_int8(m)
     eager, traced = LearnedPolicy(m), LearnedPolicy(m, jit=True)
@@ -753,6 +756,37 @@ def test_traced_graph_gives_the_eager_chunks_for_every_instruction(name, int8, d
         for t in (0.0, 4.0, 9.5):
             o = dict(observation(batch, 3), **{TIMESTAMP: np.float32(t)})
             np.testing.assert_allclose(traced.predict_chunk(o), eager.predict_chunk(o), atol=1e-5, rtol=0)
+
+
+def _film_tokens(m, images, batch) -> torch.Tensor:
+    """The transformer policy ``m``'s image feature tokens of ``images`` under ``batch``'s instructions."""
+    core = m.core
+    with torch.no_grad():
+        emb = m.batch_language(batch, images[0].shape[0], torch.device("cpu"))
+        return core.vision(images, None if core.film is None else core.film(emb))
+
+
+@pytest.mark.parametrize("name", ["act", "token"])
+def test_film_lets_the_instruction_modulate_the_transformer_policies_conv_stages(name, data):
+    """With ``film`` the image feature tokens of the same images depend on the instruction (once the
+    zero-initialized modulation is trained away from zero); without it, or at initialization, they do not.
+    FiLM needs the small_cnn backbone."""
+    batch, norm = data
+    images = [batch[k][:1].expand(2, -1, -1, -1) for k in (OBS_HEAD, OBS_WRIST)]
+    two = {TASK: list(TASKS)}
+    for film in (False, True):
+        torch.manual_seed(0)
+        m = make_policy(dict(CONFIGS[name], film=film), norm, FEATURES).eval()
+        core = m.core
+        assert (core.film is not None) is film
+
+        assert torch.allclose(*_film_tokens(m, images, two))  # plain, or FiLM at its zero init
+        if film:
+            torch.nn.init.normal_(core.film.weight, std=0.5)
+            t = _film_tokens(m, images, two)
+            assert (t[0] - t[1]).abs().max() > 1e-3
+    with pytest.raises(ConfigError, match="film"):
+        make_policy(dict(CONFIGS[name], film=True, backbone="resnet18"), norm, FEATURES)
 
 
 def test_time_input_tells_apart_frames_that_differ_only_in_the_episode_time(data):

@@ -23,6 +23,7 @@ dropout: 0.1
 pre_norm: false
 activation: relu
 camera_embedding: true
+film: false                # true: the instruction modulates every small_cnn conv stage (FiLM)
 use_vae: true
 latent_dim: 32
 n_vae_encoder_layers: 4

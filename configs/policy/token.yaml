@@ -23,5 +23,6 @@ dropout: 0.1
 pre_norm: false
 activation: relu
 camera_embedding: true
+film: false                # true: the instruction modulates every small_cnn conv stage (FiLM)
 n_bins: 256
 label_smoothing: 0.0

@@ -146,6 +146,8 @@ class TransformerPolicyConfig(PolicyConfig):
     dim_model, n_heads, dim_feedforward, n_encoder_layers, n_decoder_layers, dropout, pre_norm, activation:
         the transformer (DETR/ACT style: positions added to queries and keys at every layer).
     camera_embedding: add a learned per-camera embedding to the image feature tokens.
+    film: the instruction embedding modulates every ``small_cnn`` conv stage (FiLM, as RT-1 and BC-Z, and
+        as the tiny policy's ``film``), zero-initialized so that training starts from the plain network.
     """
 
     backbone: str = "small_cnn"
@@ -161,6 +163,7 @@ class TransformerPolicyConfig(PolicyConfig):
     pre_norm: bool = False
     activation: str = "relu"
     camera_embedding: bool = True
+    film: bool = False
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -198,6 +201,13 @@ class TransformerPolicyConfig(PolicyConfig):
             "0 <= x < 1",
         )
         _check(self.activation in ACTIVATIONS, "activation", self.activation, " | ".join(ACTIVATIONS))
+        _check(isinstance(self.film, bool), "film", self.film, "true | false")
+        _check(
+            not (self.film and self.backbone != "small_cnn"),
+            "film",
+            self.film,
+            "false unless backbone=small_cnn",
+        )
 
 
 def field_names(cls: type) -> list[str]:

@@ -2,8 +2,10 @@
 
 Encoder tokens, in order: [extra tokens (ACT's latent z), state, instruction, image feature tokens of
 every camera]; the prefix tokens get learned 1D positions, image tokens 2D sinusoidal ones (+ a learned
-camera embedding). The decoder runs ``chunk_size`` learned queries (DETR-style: zero inputs, learned
-query positions) against the encoder output and returns one feature vector per chunk step.
+camera embedding). With ``film`` the instruction embedding also modulates every conv stage of the
+``small_cnn`` backbone (:func:`vla.policies.encoders.vision.small_cnn_film`). The decoder runs
+``chunk_size`` learned queries (DETR-style: zero inputs, learned query positions) against the encoder
+output and returns one feature vector per chunk step.
 
 With ``policy.aux_target_weight > 0`` (:mod:`vla.policies.target_aux`) a keypoint layer over every
 camera's projected feature map, with the instruction embedding, feeds the auxiliary target-position head
@@ -21,7 +23,7 @@ from torch import Tensor, nn
 from vla.policies.base import PolicyFeatures, VLAPolicy
 from vla.policies.config import TransformerPolicyConfig
 from vla.policies.encoders.language import build_language_encoder
-from vla.policies.encoders.vision import SpatialSoftmax, VisionTokenizer, per_sample
+from vla.policies.encoders.vision import SpatialSoftmax, VisionTokenizer, film_width, per_sample
 from vla.policies.normalize import Normalization
 from vla.policies.target_aux import AUX_KEYPOINTS
 from vla.policies.transformer import TransformerDecoder, TransformerEncoder
@@ -51,6 +53,11 @@ class ObservationTransformer(nn.Module):
             cfg.language, dim=d, buckets=cfg.hash_buckets, model_name=cfg.language_model
         )
         self.lang_proj = nn.Linear(self.language.out_dim, d)
+        self.film: nn.Linear | None = None
+        if cfg.film:  # zero-initialized: training starts from the plain backbone
+            self.film = nn.Linear(self.language.out_dim, film_width(tuple(cfg.small_cnn_channels)))
+            nn.init.zeros_(self.film.weight)
+            nn.init.zeros_(self.film.bias)
         self.state_proj = nn.Linear(features.state_dim, d)
         self.n_prefix = n_extra_tokens + 2
         self.prefix_pos = nn.Embedding(self.n_prefix, d)
@@ -75,9 +82,11 @@ class ObservationTransformer(nn.Module):
         images = policy.batch_images(batch)
         b = images[0].shape[0]
         state = self.state_proj(policy.batch_state(batch))
-        lang = self.lang_proj(policy.batch_language(batch, b, state.device))
+        embedding = policy.batch_language(batch, b, state.device)
+        lang = self.lang_proj(embedding)
         prefix = torch.stack([*extra_tokens, state, lang.to(state.dtype)], dim=1)  # (B, n_prefix, D)
-        vision = self.vision(images).to(prefix.dtype)
+        film = None if self.film is None else self.film(embedding)
+        vision = self.vision(images, film).to(prefix.dtype)
         tokens = torch.cat([prefix, vision], dim=1)
         pos = self.encoder_positions().unsqueeze(0)
         memory = self.encoder(tokens, pos)

@@ -240,16 +240,22 @@ class VisionTokenizer(nn.Module):
         maps = tokens.reshape(b, self.n_cams, h, w, d).permute(1, 0, 4, 2, 3)
         return maps.reshape(self.n_cams * b, d, h, w)
 
-    def forward(self, images: list[Tensor]) -> Tensor:
-        """List of uint8 (B, 3, H, W), one per camera -> tokens (B, n_cams * h * w, dim)."""
+    def _backbone(self, net: nn.Module, x: Tensor, film: Tensor | None) -> Tensor:
+        return net(x) if film is None else small_cnn_film(net, x, film.to(x.dtype))
+
+    def forward(self, images: list[Tensor], film: Tensor | None = None) -> Tensor:
+        """List of uint8 (B, 3, H, W), one per camera -> tokens (B, n_cams * h * w, dim). ``film``: a
+        (B, :func:`film_width`) modulation of every conv stage of a ``small_cnn`` backbone
+        (:func:`small_cnn_film`), the same for all cameras of a sample; None: the plain backbone."""
         b = images[0].shape[0]
         if self.share:
             x = self.normalizer(torch.cat(images, dim=0) if self.n_cams > 1 else images[0])
-            f = self.proj(self.backbones[0](x))  # (n_cams * B, D, h, w)
+            mod = None if film is None else film.repeat(self.n_cams, 1)  # camera-major, as x
+            f = self.proj(self._backbone(self.backbones[0], x, mod))  # (n_cams * B, D, h, w)
             f = f.flatten(2).transpose(1, 2)  # (n_cams * B, hw, D)
             return f.reshape(self.n_cams, b, -1, f.shape[-1]).transpose(0, 1).reshape(b, -1, f.shape[-1])
         feats = [
-            self.proj(net(self.normalizer(img))).flatten(2).transpose(1, 2)
+            self.proj(self._backbone(net, self.normalizer(img), film)).flatten(2).transpose(1, 2)
             for net, img in zip(self.backbones, images)
         ]
         return torch.cat(feats, dim=1)
