@@ -11,6 +11,9 @@ the same loop that ``vla collect`` runs.
         --episodes 50 --conditions nominal randomized --workers 2 --out bench/expert.json
     .venv/bin/python scripts/bench_expert.py --robot g1_standing --conditions nominal \
         --out bench/standing.json
+    # DART noise on every episode (as `vla collect noise.std=0.05`), with the balance layer's ankle strategy
+    .venv/bin/python scripts/bench_expert.py --robot g1_standing --conditions nominal \
+        --noise std=0.05 --robot-set 'ankle_feedback=[1.5,0.1]'
 """
 
 from __future__ import annotations
@@ -64,6 +67,15 @@ def robot_config(name: str, pairs: list[str]):
     return with_overrides(RobotConfig, to_dict(base), pairs, "--robot-set", example, f"robot {name}")
 
 
+def noise_config(pairs: list[str]):
+    """An ``ActionNoiseConfig`` from ``KEY=VALUE`` strings (``vla collect noise.KEY=VALUE``), or None."""
+    from vla.rollout.noise import ActionNoiseConfig
+
+    if not pairs:
+        return None
+    return with_overrides(ActionNoiseConfig, {}, pairs, "--noise", "std=0.05", "noise")
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--tasks", nargs="+", default=ALL_TASKS)
@@ -88,6 +100,13 @@ def main(argv: list[str] | None = None) -> int:
         metavar="KEY=VALUE",
         help="a RobotConfig field of --robot, as `vla collect robot.KEY=VALUE` sets it",
     )
+    p.add_argument(
+        "--noise",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="DART action noise on the episodes, as `vla collect noise.KEY=VALUE` sets it (e.g. std=0.05)",
+    )
     args = p.parse_args(argv)
 
     from rich.console import Console
@@ -111,6 +130,7 @@ def main(argv: list[str] | None = None) -> int:
         conditions = {name: load_condition(name) for name in args.conditions}
         robot = robot_config(args.robot, args.robot_set)
         expert_cfg = expert_config(args.expert)
+        noise = noise_config(args.noise)
     except VLAError as e:
         console.print(f"error: {e}")
         return 2
@@ -125,6 +145,7 @@ def main(argv: list[str] | None = None) -> int:
             condition=cond,
             policy=PolicySpec("expert", {"cfg": expert_cfg}),
             render=False,
+            noise=noise,
         )
         jobs = [
             EpisodeJob(index=k * args.episodes + i, seed=args.seed + i, task=t)
@@ -232,6 +253,7 @@ def main(argv: list[str] | None = None) -> int:
             "robot": args.robot,
             "robot_set": args.robot_set,
             "expert_set": args.expert,
+            "noise_set": args.noise,
         }
         console.print(table)
         console.print(

@@ -257,6 +257,73 @@ def test_a_blocked_descent_re_grasps_instead_of_pushing(env):
         ExpertConfig(block_tolerance=0.0)
 
 
+def _standing(ankle_feedback) -> RobotConfig:
+    import dataclasses
+
+    return dataclasses.replace(load_robot("g1_standing"), ankle_feedback=list(ankle_feedback))
+
+
+def test_ankle_strategy_adds_the_measured_pelvis_pitch_to_the_ankle_targets(env):
+    """From the same state, the rig with ``ankle_feedback [kp, kd]`` writes ankle pitch targets that
+    differ from the rig without it by kp * pitch + kd * pitch rate (rad, the pelvis's measured pitch and
+    its body-frame rate), clipped to ANKLE_FEEDBACK_LIMIT; every other actuator target is the same."""
+    import copy
+
+    import mujoco
+
+    from vla.sim.balance import ANKLE_FEEDBACK_LIMIT, ANKLE_PITCH
+
+    kp, kd = 1.5, 0.1
+    on = make_rig(_standing([kp, kd]), env.model, env.control_dt)
+    off = make_rig(_standing([0.0, 0.0]), env.model, env.control_dt)
+    env.reset(seed=0)
+    home = env.home_posture
+    for pitch, rate in ((0.02, 0.1), (-0.01, -0.3), (0.2, 0.0)):
+        data = [copy.copy(env.data), copy.copy(env.data)]
+        for rig, d in zip((on, off), data):
+            rig.reset(d)
+            quat = np.empty(4)
+            mujoco.mju_axisAngle2Quat(quat, np.array([0.0, 1.0, 0.0]), pitch)
+            d.qpos[rig.free_qpos + 3 : rig.free_qpos + 7] = quat
+            d.qvel[rig.free_dof + 4] = rate
+            tilt, omega = rig.pelvis_tilt(d)
+            assert tilt == pytest.approx([0.0, pitch, 0.0], abs=1e-9)
+            assert omega == pytest.approx([0.0, rate, 0.0])
+            rig.command(d, home)
+        diff = data[0].ctrl - data[1].ctrl
+        expect = np.clip(kp * pitch + kd * rate, -ANKLE_FEEDBACK_LIMIT, ANKLE_FEEDBACK_LIMIT)
+        ankles = on.legs.actuator[list(ANKLE_PITCH)]
+        assert diff[ankles] == pytest.approx([expect, expect])
+        assert np.allclose(np.delete(diff, ankles), 0.0)
+    with pytest.raises(ConfigError, match="ankle_feedback needs"):
+        _standing([1.5])
+    with pytest.raises(ConfigError, match="ankle_feedback needs"):
+        _standing([-1.0, 0.0])
+    with pytest.raises(ConfigError, match="set robot.balance=wholebody"):
+        RobotConfig(name="x", ankle_feedback=[1.5, 0.1])  # balance none would ignore it
+
+
+def test_ankle_strategy_damps_a_backward_push():
+    """A 30 N backward push on the torso for 0.3 s (world -x): with the ankle strategy the pelvis tilts
+    less than half as far as with the kinematic reference alone (measured: 0.68 against 1.93 deg), and
+    both stand through it."""
+    peaks = []
+    for gains in ((1.5, 0.1), (0.0, 0.0)):
+        e = G1TableEnv(SimConfig(cameras=[]), _standing(gains), load_task("pick_red_cup"), render=False)
+        e.reset(seed=0)
+        torso = e.model.body("torso_link").id
+        peak = 0.0
+        for k in range(int(round(3.0 / e.control_dt))):
+            t = k * e.control_dt
+            e.data.xfrc_applied[torso, :3] = (-30.0, 0.0, 0.0) if 1.0 <= t < 1.3 else (0.0, 0.0, 0.0)
+            _, _, _, _, info = e.step(e.home_posture, render=False)
+            assert not info["fell"]
+            peak = max(peak, _tilt_deg(e.data, e.rig.pelvis_body))
+        peaks.append(peak)
+        e.close()
+    assert peaks[0] < 0.5 * peaks[1] and peaks[1] > 1.0
+
+
 @pytest.mark.slow
 def test_every_stage_runs_unchanged_with_the_standing_robot(tmp_path):
     """collect -> convert -> train -> eval -> grpo with ``robot=g1_standing`` (the real CLI, small sizes);

@@ -22,3 +22,12 @@ fall_tilt_deg: 45.0
 # bottle 45 (26), move_box_right 45 (44), pick_red_cup 44 (50), pick_blue_box 50 (50), move_cup_left
 # 47 (50); falls 1 (2).
 waist_max_velocity: [0.5, 0.5, 0.5]
+# Ankle strategy of the balance layer ([kp, kd] on the measured pelvis pitch and rate, vla.sim.balance;
+# [0, 0]: off). Measured at [1.5, 0.1] against off, the expert under DART-like action noise in every
+# episode (scripts/bench_expert.py --robot g1_standing --conditions nominal --episodes 60 --seed 1000
+# --noise std=0.05, 300 episodes): falls 8/300 (2.7%, CI 1.4-5.2%) against 27/300 (9.0%, CI 6.3-12.8%),
+# successes 216 against 218. 0.3 s pushes on the torso, the first falling force in steps of 10 N:
+# forward 120 N against 110, backward 50 against 50 (45 N: off falls, on stands), sideways 80 against 90.
+# Off by default: it has not been measured on the clean expert yet, and the standing datasets and
+# checkpoints of the committed experiments were made without it.
+ankle_feedback: [0.0, 0.0]

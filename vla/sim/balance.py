@@ -31,12 +31,21 @@ measurement made no difference; a target re-seeded from the measured legs would 
 correction of their sag each tick, which the position actuators cannot hold against gravity).
 The measured state of everything the QP does not move (the objects' free joints) is copied in each tick.
 
+The measured state enters through an ankle strategy (``robot.ankle_feedback: [kp, kd]``, off at
+``[0, 0]``): the pelvis's measured pitch relative to its reset orientation (rad) and its body-frame rate
+(rad/s) add ``kp * pitch + kd * rate``, clipped to ``+-ANKLE_FEEDBACK_LIMIT``, to both ankle pitch
+targets, so that a robot tipping fore or aft about its ankles (the legs are stiff position servos and the
+reference does not see the tip) is turned back over its feet. Roll is left alone: with the feet apart a
+sideways tip lifts one foot's edge, which rolling both ankles does not undo (measured: the same feedback
+on roll made the robot fall from a sideways push of 80 N for 0.3 s that it stands through without it).
+
 Units: metres, radians, seconds; targets in the world frame.
 """
 
 from __future__ import annotations
 
 import mink
+import mujoco
 import numpy as np
 
 from vla.errors import ConfigError
@@ -76,6 +85,10 @@ SHIFT_SECONDS = 1.0
 """Seconds over which the CoM target ramps from the start CoM to the support-polygon centre."""
 ITERATIONS = 1
 """QP solves per control step."""
+ANKLE_PITCH = (LEG_JOINTS.index("left_ankle_pitch_joint"), LEG_JOINTS.index("right_ankle_pitch_joint"))
+"""Positions of the ankle pitch joints in ``LEG_JOINTS`` (the leg actuators' order)."""
+ANKLE_FEEDBACK_LIMIT = 0.1
+"""|ankle pitch offset| (rad) the ankle strategy may add to the reference."""
 
 
 class WholeBodyBalance(RobotRig):
@@ -139,6 +152,9 @@ class WholeBodyBalance(RobotRig):
         self.com_start = np.zeros(3)
         self.support_centre = np.zeros(3)
         self.support_box = np.zeros(4)
+        self._pelvis_quat0 = np.array([1.0, 0.0, 0.0, 0.0])
+        self.ankle_kp, self.ankle_kd = (float(v) for v in cfg.ankle_feedback)
+        self.ankle_limit = ANKLE_FEEDBACK_LIMIT
 
     @property
     def joint_bounds(self) -> dict[str, tuple[float, float]]:
@@ -183,6 +199,7 @@ class WholeBodyBalance(RobotRig):
         self.support_centre = np.array([0.5 * (lo_x + hi_x), 0.5 * (lo_y + hi_y), self.com_start[2]])
         self.com_task.set_target(self.com_start)
         self._rest = q.copy()
+        self._pelvis_quat0 = q[self.free_qpos + 3 : self.free_qpos + 7].copy()
         posture = q.copy()
         posture[self.legs.qpos] = self.leg_posture
         self.posture_task.set_target(posture)
@@ -229,7 +246,24 @@ class WholeBodyBalance(RobotRig):
         out = upper.copy()
         out[WAIST_SLICE] = q[waist_q]
         data.ctrl[self.upper.actuator] = np.clip(out, self.ctrl_low, self.ctrl_high)
-        data.ctrl[self.legs.actuator] = q[self.legs.qpos]
+        legs = q[self.legs.qpos]
+        if self.ankle_kp or self.ankle_kd:
+            tilt, rate = self.pelvis_tilt(data)
+            legs = legs.copy()
+            offset = self.ankle_kp * tilt[1] + self.ankle_kd * rate[1]
+            legs[list(ANKLE_PITCH)] += np.clip(offset, -self.ankle_limit, self.ankle_limit)
+        data.ctrl[self.legs.actuator] = legs
+
+    def pelvis_tilt(self, data) -> tuple[np.ndarray, np.ndarray]:
+        """The measured pelvis rotation since reset as a rotation vector (rad; x roll, y pitch, z yaw, in
+        the reset pelvis frame) and the pelvis angular velocity (rad/s, body frame, the free joint's)."""
+        a = self.free_qpos + 3
+        neg, rel, vec = np.empty(4), np.empty(4), np.empty(3)
+        mujoco.mju_negQuat(neg, self._pelvis_quat0)
+        mujoco.mju_mulQuat(rel, neg, data.qpos[a : a + 4])
+        mujoco.mju_quat2Vel(vec, rel, 1.0)
+        d = self.free_dof + 3
+        return vec, data.qvel[d : d + 3].copy()
 
     def reference_com(self) -> np.ndarray:
         """The balance reference's CoM (world, m) after the last solve."""

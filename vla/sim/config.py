@@ -151,7 +151,11 @@ class RobotConfig:
     fall_tilt_deg: a free pelvis below this height or tilted more than this counts as a fall.
     waist_max_velocity: the balance layer's speed bound on the waist yaw, roll and pitch joints (rad/s,
     that order; ``[]``: none): the layer's QP moves the waist no faster, and the expert plans within it
-    (``balance: wholebody`` only).
+    (``balance: wholebody`` only). ankle_feedback: ``[kp, kd]``, the balance layer's ankle strategy on
+    the measured pelvis pitch: each tick it adds ``kp * pitch + kd * pitch_rate`` (rad per rad, rad per
+    rad/s; the pelvis's pitch relative to its reset orientation and its body-frame rate), clipped to
+    ``vla.sim.balance.ANKLE_FEEDBACK_LIMIT``, to both ankle pitch targets; ``[0, 0]``: none, the legs
+    follow the kinematic reference alone (``balance: wholebody`` only).
     """
 
     name: str = "g1_fixed"
@@ -167,6 +171,7 @@ class RobotConfig:
     fall_height: float = 0.55
     fall_tilt_deg: float = 45.0
     waist_max_velocity: list[float] = field(default_factory=list)
+    ankle_feedback: list[float] = field(default_factory=lambda: [0.0, 0.0])
 
     def __post_init__(self) -> None:
         _check(bool(self.name), "robot.name must not be empty")
@@ -203,6 +208,16 @@ class RobotConfig:
             not self.waist_max_velocity or self.balance != "none",
             "robot.waist_max_velocity bounds the balance layer's waist: set robot.balance=wholebody "
             "(with fixed_base: false) or leave it []",
+        )
+        self.ankle_feedback = [float(v) for v in self.ankle_feedback]
+        _check(
+            len(self.ankle_feedback) == 2 and all(math.isfinite(v) and v >= 0 for v in self.ankle_feedback),
+            f"robot.ankle_feedback needs [kp, kd], two finite gains >= 0, got {self.ankle_feedback}",
+        )
+        _check(
+            not any(self.ankle_feedback) or self.balance != "none",
+            "robot.ankle_feedback is part of the balance layer: set robot.balance=wholebody "
+            "(with fixed_base: false) or leave it [0, 0]",
         )
 
 
