@@ -1,0 +1,69 @@
+# @package _global_
+# Issue 5 (and the ACT half of issue 8), the multi-task ACT with everything that made the tiny token policy
+# succeed: act_cpu's ACT scored 0/100 multi-task on 55 clean demos per task, and act_aux_multi (DART + the
+# auxiliary target loss) was never run. Here ACT gets the best tiny recipe's data and inputs at once:
+# tiny_aux_multi300's 1,000 DART demos (941 kept), the frozen MiniLM encoder, the auxiliary target loss
+# (ACT's keypoint head reads the instruction too), FiLM on its conv stages (policy.film, as
+# tiny_film_multi300_2core's policy, 59/500 with the ensemble), and the temporal ensemble at eval.
+#   vla pipeline experiment=tiny_aux_multi300 'only=[collect,convert]'   (the shared dataset)
+#   vla pipeline experiment=act_film_multi300
+# Planned in session 31 before it ran. The CPU ACT config (dim_model 256, small_cnn [32, 64, 128, 128])
+# trains at 48 samples/s (one update of batch 32: 663 ms) against the tiny policy's 502 (batch 64: 127 ms),
+# measured side by side on one thread beside a collect: 60 minutes would be under an epoch of these
+# 285,860 frames. So this ACT is smaller where the time goes: the tiny policy's conv widths
+# [16, 32, 64, 64] (4 x 4 tokens per camera at 64 x 64, as before), dim_model 128, 4 heads, feed-forward
+# 512, 2 encoder layers, 1 decoder layer, the CVAE kept (latent 32, 2 encoder layers, KL weight 10):
+# 1.36M parameters, 217 samples/s in the same measurement (295 ms per update of batch 64). Batch 64 and
+# 9,000 updates (2 epochs), the number that fits the issue's 60 minutes on both cores if the training loop
+# runs at 2.5 updates/s or faster; the rate of the first few hundred updates decides whether the plan is cut
+# before the run goes on (as tiny_film_multi300_2core's was). Eval: the temporal ensemble (m = 0.1) on the
+# first 150 test episodes (seeds 100000.., 30 per task; tiny_film_multi300_2core: 19/150 there), then the
+# other 350 if the session has the time.
+name: act_film_multi300
+root: data/experiments/act_film_multi300
+stages:
+  - train:
+      policy: act
+      policy.language: minilm
+      policy.aux_target_weight: 1.0
+      policy.film: true
+      policy.small_cnn_channels: [16, 32, 64, 64]
+      policy.dim_model: 128
+      policy.n_heads: 4
+      policy.dim_feedforward: 512
+      policy.n_encoder_layers: 2
+      policy.n_decoder_layers: 1
+      policy.n_vae_encoder_layers: 2
+      dataset: data/experiments/tiny_aux_multi300/lerobot
+      out: ${root}/act_film
+      steps: 9000
+      batch_size: 64
+      val_episodes: 50
+      val_every: 3000
+      save_every: 3000
+      threads: 2
+      seed: 0
+  - eval:
+      checkpoint: ${root}/act_film
+      task: all
+      condition: nominal
+      episodes: 150
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: true
+      video_episodes: 1
+      out: ${root}/eval/nominal_ensemble0.1_150
+  - eval:
+      checkpoint: ${root}/act_film
+      task: all
+      condition: nominal
+      episodes: 350
+      seed: 100150
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/nominal_ensemble0.1_350
