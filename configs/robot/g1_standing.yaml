@@ -23,11 +23,17 @@ fall_tilt_deg: 45.0
 # 47 (50); falls 1 (2).
 waist_max_velocity: [0.5, 0.5, 0.5]
 # Ankle strategy of the balance layer ([kp, kd] on the measured pelvis pitch and rate, vla.sim.balance;
-# [0, 0]: off). Measured at [1.5, 0.1] against off, the expert under DART-like action noise in every
-# episode (scripts/bench_expert.py --robot g1_standing --conditions nominal --episodes 60 --seed 1000
-# --noise std=0.05, 300 episodes): falls 8/300 (2.7%, CI 1.4-5.2%) against 27/300 (9.0%, CI 6.3-12.8%),
-# successes 216 against 218. 0.3 s pushes on the torso, the first falling force in steps of 10 N:
-# forward 120 N against 110, backward 50 against 50 (45 N: off falls, on stands), sideways 80 against 90.
-# Off by default: it has not been measured on the clean expert yet, and the standing datasets and
-# checkpoints of the committed experiments were made without it.
+# [0, 0]: off). Measured at [1.5, 0.1] against off (scripts/bench_expert.py --robot g1_standing
+# --conditions nominal, with --robot-set 'ankle_feedback=[1.5,0.1]' for on):
+# - the clean expert, --episodes 50: 246/250 against 247/250, no falls either way (cup 50, box 50,
+#   bottle 49, move_cup 50, move_box 47 against 48);
+# - under DART-like action noise in every episode (--episodes 60 --seed 1000 --noise std=0.05, 300
+#   episodes): falls 8/300 (2.7%, CI 1.4-5.2%) against 27/300 (9.0%, CI 6.3-12.8%), successes 216
+#   against 218;
+# - 0.3 s pushes on the torso, the first falling force in steps of 10 N: forward 120 N against 110,
+#   backward 50 against 50 (45 N: off falls, on stands), sideways 80 against 90.
+# Off by default: held at a sideways lean with the right arm forward (waist roll 0.3 rad, right shoulder
+# pitch -0.8, commanded as one step from home) the layer without it tips backward and falls after 61
+# control steps, and [1.5, 0.1] falls sooner, after 41 (kd 0.3 stands, kd 0.1 falls: gains near the edge).
+# The ankle strategy is not yet a robust fix for that backward tip.
 ankle_feedback: [0.0, 0.0]
