@@ -16,7 +16,10 @@
 # 1.36M parameters, 217 samples/s in the same measurement (295 ms per update of batch 64). Batch 64 and
 # 9,000 updates (2 epochs), the number that fits the issue's 60 minutes on both cores if the training loop
 # runs at 2.5 updates/s or faster; the rate of the first few hundred updates decides whether the plan is cut
-# before the run goes on (as tiny_film_multi300_2core's was). Eval: the temporal ensemble (m = 0.1) on the
+# before the run goes on (as tiny_film_multi300_2core's was). The first start went at 4.66 updates/s (1,080
+# updates in 232 s after the frame cache, 330 samples/s), nearly twice that, so it was stopped there and
+# the plan raised to 14,000 updates (50 min at that rate, 58 at 4.0; 3.1 epochs) before it ran again,
+# checkpoints and validation every 3,500. Eval: the temporal ensemble (m = 0.1) on the
 # first 150 test episodes (seeds 100000.., 30 per task; tiny_film_multi300_2core: 19/150 there), then the
 # other 350 if the session has the time.
 name: act_film_multi300
@@ -36,11 +39,11 @@ stages:
       policy.n_vae_encoder_layers: 2
       dataset: data/experiments/tiny_aux_multi300/lerobot
       out: ${root}/act_film
-      steps: 9000
+      steps: 14000
       batch_size: 64
       val_episodes: 50
-      val_every: 3000
-      save_every: 3000
+      val_every: 3500
+      save_every: 3500
       threads: 2
       seed: 0
   - eval:
