@@ -22,6 +22,24 @@
 # checkpoints and validation every 3,500. Eval: the temporal ensemble (m = 0.1) on the
 # first 150 test episodes (seeds 100000.., 30 per task; tiny_film_multi300_2core: 19/150 there), then the
 # other 350 if the session has the time.
+# Measured (session 31, 2-core AMD EPYC, nothing else running during the training): train 51.9 min (3,116 s,
+# 14,000 updates, 4.5 updates/s, 288 samples/s; the frame cache was built by the stopped first start), 891
+# train / 50 validation episodes; validation L1 0.0095 (normalized actions), target error 2.13 cm
+# (tiny_film_multi300_2core: 2.12), KL 1e-6 (the CVAE's latent carries next to nothing, as usual on
+# scripted demonstrations). Temporal ensemble m=0.1, nominal, 3.4 ms p50 per call, 427 calls per episode:
+#   the first 150: 12/150 (8.0%, CI 4.6-13.5%; cup 4, box 7, bottle 1) against the tiny policy's 19/150;
+#     knocked_over 56, no_grasp 67, dropped 9; touched 124, grasped 24
+#     vla eval checkpoint=data/experiments/act_film_multi300/act_film task=all condition=nominal episodes=150
+#       seed=100000 workers=2 sim.image_size=64 executor=ensemble executor.m=0.1 video=true video_episodes=1
+#       out=data/experiments/act_film_multi300/eval/nominal_ensemble0.1_150
+#   the other 350: 39/350 (11.1%, CI 8.3-14.9%; cup 10, box 27, bottle 2)
+#   all 500: 51/500 (10.2%, CI 7.8-13.2%; cup 14, box 34, bottle 3, move cup 0, move box 0) against the tiny
+#     policy's 59/500 (11.8%, CI 9.3-14.9%) on the same seeds and act_cpu's 0/100; wrong_object 0;
+#     no_grasp 212, knocked_over 205 (tiny: 318, 70), dropped 15, stopped_short 10, timeout 7, fell 0;
+#     touched 421, grasped 77 (tiny: 92 grasped)
+# The first multi-task ACT that succeeds: the DART data, the auxiliary target loss, FiLM and the ensemble
+# take it from 0 to the tiny policy's level (the CIs overlap), with the same shape of failure (no grasp, or
+# the object knocked over near the grasp) and no success on the two move tasks. Far from issue 5's 80%.
 name: act_film_multi300
 root: data/experiments/act_film_multi300
 stages:
