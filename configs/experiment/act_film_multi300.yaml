@@ -37,6 +37,9 @@
 #     policy's 59/500 (11.8%, CI 9.3-14.9%) on the same seeds and act_cpu's 0/100; wrong_object 0;
 #     no_grasp 212, knocked_over 205 (tiny: 318, 70), dropped 15, stopped_short 10, timeout 7, fell 0;
 #     touched 421, grasped 77 (tiny: 92 grasped)
+# Held-out paraphrases (instructions=heldout, the first 150, the ensemble; added after the plan, run after
+# the nominal evals): 11/150 (7.3%, CI 4.1-12.7%; cup 2, box 5, bottle 3, move box 1), wrong_object 0,
+# against 12/150 on the training wording (tiny_film_multi300_2core: 49/500 on all 500).
 # The first multi-task ACT that succeeds: the DART data, the auxiliary target loss, FiLM and the ensemble
 # take it from 0 to the tiny policy's level (the CIs overlap), with the same shape of failure (no grasp, or
 # the object knocked over near the grasp) and no success on the two move tasks. Far from issue 5's 80%.
@@ -88,3 +91,14 @@ stages:
       executor: ensemble
       executor.m: 0.1
       out: ${root}/eval/nominal_ensemble0.1_350
+  - eval:  # added after the plan
+      checkpoint: ${root}/act_film
+      task: all
+      instructions: heldout
+      episodes: 150
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/heldout_paraphrases_ensemble0.1_150
