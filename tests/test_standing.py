@@ -299,6 +299,8 @@ def test_ankle_strategy_adds_the_measured_pelvis_pitch_to_the_ankle_targets(env)
         _standing([1.5])
     with pytest.raises(ConfigError, match="ankle_feedback needs"):
         _standing([-1.0, 0.0])
+    with pytest.raises(ConfigError, match="ankle_feedback needs"):
+        _standing(["stiff", 0.0])
     with pytest.raises(ConfigError, match="set robot.balance=wholebody"):
         RobotConfig(name="x", ankle_feedback=[1.5, 0.1])  # balance none would ignore it
 

@@ -38,6 +38,8 @@ targets, so that a robot tipping fore or aft about its ankles (the legs are stif
 reference does not see the tip) is turned back over its feet. Roll is left alone: with the feet apart a
 sideways tip lifts one foot's edge, which rolling both ankles does not undo (measured: the same feedback
 on roll made the robot fall from a sideways push of 80 N for 0.3 s that it stands through without it).
+It is off by default: it lowers the expert's falls under action noise, but a held sideways lean that
+tips the robot backward falls sooner with it (``configs/robot/g1_standing.yaml`` has the measurements).
 
 Units: metres, radians, seconds; targets in the world frame.
 """

@@ -209,7 +209,12 @@ class RobotConfig:
             "robot.waist_max_velocity bounds the balance layer's waist: set robot.balance=wholebody "
             "(with fixed_base: false) or leave it []",
         )
-        self.ankle_feedback = [float(v) for v in self.ankle_feedback]
+        gains = list(self.ankle_feedback)
+        _check(
+            all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in gains),
+            f"robot.ankle_feedback needs [kp, kd], two finite gains >= 0, got {gains}",
+        )
+        self.ankle_feedback = [float(v) for v in gains]
         _check(
             len(self.ankle_feedback) == 2 and all(math.isfinite(v) and v >= 0 for v in self.ankle_feedback),
             f"robot.ankle_feedback needs [kp, kd], two finite gains >= 0, got {self.ankle_feedback}",
