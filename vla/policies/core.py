@@ -23,7 +23,7 @@ from torch import Tensor, nn
 from vla.policies.base import PolicyFeatures, VLAPolicy
 from vla.policies.config import TransformerPolicyConfig
 from vla.policies.encoders.language import build_language_encoder
-from vla.policies.encoders.vision import SpatialSoftmax, VisionTokenizer, film_width, per_sample
+from vla.policies.encoders.vision import SpatialSoftmax, VisionTokenizer, film_generator, per_sample
 from vla.policies.normalize import Normalization
 from vla.policies.target_aux import AUX_KEYPOINTS
 from vla.policies.transformer import TransformerDecoder, TransformerEncoder
@@ -55,9 +55,7 @@ class ObservationTransformer(nn.Module):
         self.lang_proj = nn.Linear(self.language.out_dim, d)
         self.film: nn.Linear | None = None
         if cfg.film:  # zero-initialized: training starts from the plain backbone
-            self.film = nn.Linear(self.language.out_dim, film_width(tuple(cfg.small_cnn_channels)))
-            nn.init.zeros_(self.film.weight)
-            nn.init.zeros_(self.film.bias)
+            self.film = film_generator(self.language.out_dim, tuple(cfg.small_cnn_channels))
         self.state_proj = nn.Linear(features.state_dim, d)
         self.n_prefix = n_extra_tokens + 2
         self.prefix_pos = nn.Embedding(self.n_prefix, d)

@@ -87,7 +87,7 @@ SHIFT_SECONDS = 1.0
 """Seconds over which the CoM target ramps from the start CoM to the support-polygon centre."""
 ITERATIONS = 1
 """QP solves per control step."""
-ANKLE_PITCH = (LEG_JOINTS.index("left_ankle_pitch_joint"), LEG_JOINTS.index("right_ankle_pitch_joint"))
+ANKLE_PITCH = [LEG_JOINTS.index("left_ankle_pitch_joint"), LEG_JOINTS.index("right_ankle_pitch_joint")]
 """Positions of the ankle pitch joints in ``LEG_JOINTS`` (the leg actuators' order)."""
 ANKLE_FEEDBACK_LIMIT = 0.1
 """|ankle pitch offset| (rad) the ankle strategy may add to the reference."""
@@ -155,8 +155,7 @@ class WholeBodyBalance(RobotRig):
         self.support_centre = np.zeros(3)
         self.support_box = np.zeros(4)
         self._pelvis_quat0 = np.array([1.0, 0.0, 0.0, 0.0])
-        self.ankle_kp, self.ankle_kd = (float(v) for v in cfg.ankle_feedback)
-        self.ankle_limit = ANKLE_FEEDBACK_LIMIT
+        self.ankle_kp, self.ankle_kd = cfg.ankle_feedback
 
     @property
     def joint_bounds(self) -> dict[str, tuple[float, float]]:
@@ -253,7 +252,7 @@ class WholeBodyBalance(RobotRig):
             tilt, rate = self.pelvis_tilt(data)
             legs = legs.copy()
             offset = self.ankle_kp * tilt[1] + self.ankle_kd * rate[1]
-            legs[list(ANKLE_PITCH)] += np.clip(offset, -self.ankle_limit, self.ankle_limit)
+            legs[ANKLE_PITCH] += np.clip(offset, -ANKLE_FEEDBACK_LIMIT, ANKLE_FEEDBACK_LIMIT)
         data.ctrl[self.legs.actuator] = legs
 
     def pelvis_tilt(self, data) -> tuple[np.ndarray, np.ndarray]:

@@ -211,14 +211,12 @@ class RobotConfig:
         )
         gains = list(self.ankle_feedback)
         _check(
-            all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in gains),
+            len(gains) == 2
+            and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in gains)
+            and all(math.isfinite(v) and v >= 0 for v in gains),
             f"robot.ankle_feedback needs [kp, kd], two finite gains >= 0, got {gains}",
         )
         self.ankle_feedback = [float(v) for v in gains]
-        _check(
-            len(self.ankle_feedback) == 2 and all(math.isfinite(v) and v >= 0 for v in self.ankle_feedback),
-            f"robot.ankle_feedback needs [kp, kd], two finite gains >= 0, got {self.ankle_feedback}",
-        )
         _check(
             not any(self.ankle_feedback) or self.balance != "none",
             "robot.ankle_feedback is part of the balance layer: set robot.balance=wholebody "

@@ -61,6 +61,16 @@ def film_width(channels: tuple[int, ...]) -> int:
     return 2 * sum(channels)
 
 
+def film_generator(in_dim: int, channels: tuple[int, ...]) -> nn.Linear:
+    """The Linear that maps an instruction embedding (``in_dim``) to a :func:`small_cnn_film` vector for a
+    :func:`small_cnn` of these ``channels``, zero-initialized so that training starts from the plain
+    network."""
+    film = nn.Linear(in_dim, film_width(tuple(channels)))
+    nn.init.zeros_(film.weight)
+    nn.init.zeros_(film.bias)
+    return film
+
+
 def small_cnn_film(cnn: nn.Sequential, x: Tensor, film: Tensor) -> Tensor:
     """Run a :func:`small_cnn` with feature-wise linear modulation (FiLM, Perez et al. 2018; as RT-1 and
     BC-Z condition their image encoders on the instruction): after each stage's GroupNorm,

@@ -31,7 +31,7 @@ from vla.policies.encoders.vision import (
     ImageNormalizer,
     SpatialSoftmax,
     feature_map_size,
-    film_width,
+    film_generator,
     per_sample,
     small_cnn,
     small_cnn_film,
@@ -97,9 +97,7 @@ class TinyPolicy(TargetAuxMixin, TokenHeadMixin, VLAPolicy):
         # FiLM generator, zero-initialized so that training starts from the unconditioned network
         self.film: nn.Linear | None = None
         if config.film:
-            self.film = nn.Linear(config.lang_dim, film_width(tuple(config.channels)))
-            nn.init.zeros_(self.film.weight)
-            nn.init.zeros_(self.film.bias)
+            self.film = film_generator(config.lang_dim, tuple(config.channels))
         # built last, so that every other weight starts as it does without the auxiliary loss
         aux_width = kp_width + (config.lang_dim if config.aux_language else 0)
         self._init_target_aux(config.aux_target_weight, normalization, aux_width)
