@@ -14,6 +14,23 @@
 # fixed-pelvis ACT: 12/150) and then the other 350 (seeds 100150..100499; fixed-pelvis ACT: 51/500 on all
 # 500). One training seed, so the comparison is read against the fixed-pelvis recipes' seed spread (the
 # tiny recipe: 19, 4 and 8 of the first 150 with seeds 0, 1 and 2).
+# Measured (session 32, 2-core AMD EPYC, nothing else running during the training): the standing dataset
+#   rebuilt by its pipeline line above, 572 + 544 + 1,124 s, the same 818 episodes and 255,283 frames as
+#   session 29's. Train 49.4 min (2,965 s, 14,000 updates, 4.7 updates/s, 311 samples/s) + 81 s of set-up,
+#   768 train / 50 validation episodes; validation L1 0.0137 (fixed pelvis: 0.0095), target error 2.46 cm
+#   (2.13), KL 4e-7. Through the balance layer, the temporal ensemble m=0.1, nominal, 3.1 ms p50 per call,
+#   432 calls per episode:
+#   the first 150: 6/150 (4.0%, CI 1.8-8.5%; cup 5, box 1) against the fixed-pelvis ACT's 12/150; fell 2;
+#     no_grasp 80, knocked_over 54, stopped_short 4, dropped 3, wrong_object 1; touched 122, grasped 12 (24)
+#   the other 350: 19/350 (5.4%, CI 3.5-8.3%; cup 11, box 8), fell 2
+#   all 500: 25/500 (5.0%, CI 3.4-7.3%; cup 16, box 9, bottle 0, move cup 0, move box 0) against the
+#     fixed-pelvis ACT's 51/500 (10.2%, CI 7.8-13.2%): 5.2 points below. Fell 4/500 (0.8%, CI 0.3-2.0%;
+#     fixed pelvis 0); wrong_object 2; no_grasp 225, knocked_over 215 (fixed pelvis: 212, 205), stopped_short
+#     21, dropped 8; touched 422, grasped 37 (fixed pelvis: 421, 77). The tiny recipe standing: 14/500.
+# Both of the issue's numbers hold for ACT (5.2 points below, falls 0.8%), but the margin holds only because
+# the fixed-pelvis policy is weak: standing halves its success (two-proportion z = 3.1), and grasps half as
+# often while it touches as often. Its offline fit is worse too (validation target error 2.46 against
+# 2.13 cm, trained on 13% fewer demos), so not all of the loss comes in closed loop.
 name: act_film_multi300_standing
 root: data/experiments/act_film_multi300_standing
 stages:
