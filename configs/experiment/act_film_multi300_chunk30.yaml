@@ -1,0 +1,65 @@
+# @package _global_
+# Issue 5: the chunk length of the multi-task ACT. Every policy here has predicted chunks of k = 10 actions
+# (0.33 s at 30 Hz), where ACT (Zhao et al. 2023) predicts k = 100 (2 s at 50 Hz) and finds the chunk length
+# the largest of its ablations (1% success at k = 1 against 44% at k = 100 on its transfer task): a long
+# chunk, averaged by the temporal ensemble, commits the policy to a smooth path and cuts the compounding of
+# per-step errors. This run is act_film_multi300 (51/500 with the ensemble m = 0.1) with one change,
+# chunk_size 30 (1.0 s), on the same dataset, seed, schedule and evals. The ensemble keeps m = 0.1
+# (weights exp(-0.1 i), i = 0 the oldest prediction covering the step), so up to 30 predictions are
+# averaged in place of 10, the newest weighing exp(-2.9) = 0.055 of the oldest.
+#   vla pipeline experiment=tiny_aux_multi300 'only=[collect,convert]'   (the shared dataset)
+#   vla pipeline experiment=act_film_multi300_chunk30
+# Planned in session 33 before it ran. 14,000 updates (act_film_multi300 ran them in 51.9 min at 4.5
+# updates/s); the 30 decoder queries add little to a CNN-bound update. If the rate after the frame cache
+# is below 4.0 updates/s, the run is stopped and steps cut to fit 58 minutes before it runs again.
+# Eval: the temporal ensemble (m = 0.1) on the first 150 test episodes (act_film_multi300: 12/150 there),
+# then the other 350 if the session has the time.
+name: act_film_multi300_chunk30
+root: data/experiments/act_film_multi300_chunk30
+stages:
+  - train:
+      policy: act
+      chunk_size: 30
+      policy.language: minilm
+      policy.aux_target_weight: 1.0
+      policy.film: true
+      policy.small_cnn_channels: [16, 32, 64, 64]
+      policy.dim_model: 128
+      policy.n_heads: 4
+      policy.dim_feedforward: 512
+      policy.n_encoder_layers: 2
+      policy.n_decoder_layers: 1
+      policy.n_vae_encoder_layers: 2
+      dataset: data/experiments/tiny_aux_multi300/lerobot
+      out: ${root}/act_film
+      steps: 14000
+      batch_size: 64
+      val_episodes: 50
+      val_every: 3500
+      save_every: 3500
+      threads: 2
+      seed: 0
+  - eval:
+      checkpoint: ${root}/act_film
+      task: all
+      condition: nominal
+      episodes: 150
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: true
+      video_episodes: 1
+      out: ${root}/eval/nominal_ensemble0.1_150
+  - eval:
+      checkpoint: ${root}/act_film
+      task: all
+      condition: nominal
+      episodes: 350
+      seed: 100150
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/nominal_ensemble0.1_350
