@@ -9,9 +9,12 @@
 # averaged in place of 10, the newest weighing exp(-2.9) = 0.055 of the oldest.
 #   vla pipeline experiment=tiny_aux_multi300 'only=[collect,convert]'   (the shared dataset)
 #   vla pipeline experiment=act_film_multi300_chunk30
-# Planned in session 33 before it ran. 14,000 updates (act_film_multi300 ran them in 51.9 min at 4.5
+# Planned in session 33 before it ran with 14,000 updates (act_film_multi300 ran them in 51.9 min at 4.5
 # updates/s); the 30 decoder queries add little to a CNN-bound update. If the rate after the frame cache
 # is below 4.0 updates/s, the run is stopped and steps cut to fit 58 minutes before it runs again.
+# Session 34: the first start ran at 3.06 updates/s (updates 650-1240 after the frame cache; batch 64 on
+# 2 threads), so it was stopped at update 1240 (7 min) and cut to 10,000 updates (54.5 min at that rate,
+# plus about 1.5 min of start-up), validation and checkpoints every 2,500; all else as planned.
 # Eval: the temporal ensemble (m = 0.1) on the first 150 test episodes (act_film_multi300: 12/150 there),
 # then the other 350 if the session has the time.
 name: act_film_multi300_chunk30
@@ -32,11 +35,11 @@ stages:
       policy.n_vae_encoder_layers: 2
       dataset: data/experiments/tiny_aux_multi300/lerobot
       out: ${root}/act_film
-      steps: 14000
+      steps: 10000
       batch_size: 64
       val_episodes: 50
-      val_every: 3500
-      save_every: 3500
+      val_every: 2500
+      save_every: 2500
       threads: 2
       seed: 0
   - eval:
