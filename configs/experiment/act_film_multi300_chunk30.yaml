@@ -17,6 +17,25 @@
 # plus about 1.5 min of start-up), validation and checkpoints every 2,500; all else as planned.
 # Eval: the temporal ensemble (m = 0.1) on the first 150 test episodes (act_film_multi300: 12/150 there),
 # then the other 350 if the session has the time.
+# Measured (session 34, 2-core AMD EPYC, nothing else running): train 66.1 min (3,965 s, 10,000 updates,
+# 2.5 updates/s, 162 samples/s, slowing from 3.1 to 2.1 updates/s over the run), over issue 5's 60 minutes;
+# act_film_multi300 ran at 4.5 updates/s in session 31 on another machine, and chunk 10 against chunk 30
+# was not timed side by side. Validation L1 0.0170 (normalized actions, over 30 steps in place of 10), target
+# error 2.27 cm (act_film_multi300: 2.13), KL 3e-6. Temporal ensemble m=0.1, nominal, wrong_object 0, fell 0,
+# 5.3 ms p50 per call (6.3 p95; act_film_multi300: 3.4), 398 calls per episode:
+#   the first 150: 49/150 (32.7%, CI 25.7-40.5%; cup 11, box 9, bottle 12, move cup 11, move box 6) against
+#     act_film_multi300's 12/150
+#     vla eval checkpoint=data/experiments/act_film_multi300_chunk30/act_film task=all condition=nominal
+#       episodes=150 seed=100000 workers=2 sim.image_size=64 executor=ensemble executor.m=0.1 video=true
+#       video_episodes=1 out=data/experiments/act_film_multi300_chunk30/eval/nominal_ensemble0.1_150
+#   the other 350: 119/350 (34.0%, CI 29.2-39.1%)
+#   all 500: 168/500 (33.6%, CI 29.6-37.9%; cup 44, box 33, bottle 29, move cup 43, move box 19) against
+#     act_film_multi300's 51/500 (10.2%, CI 7.8-13.2%; two-proportion z = 9.0) and the tiny policy's 59/500;
+#     knocked_over 181, no_grasp 126 (act_film_multi300: 205, 212), dropped 18, stopped_short 7;
+#     touched 470, grasped 192 (421, 77)
+# The chunk length is the largest change any run here has made: 3.3x the successes, and the first
+# successes on the two move tasks (0 before). Still far from issue 5's 80%, and its training ran 6 minutes
+# past the issue's hour on this machine.
 name: act_film_multi300_chunk30
 root: data/experiments/act_film_multi300_chunk30
 stages:
