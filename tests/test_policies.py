@@ -808,7 +808,7 @@ def test_time_input_tells_apart_frames_that_differ_only_in_the_episode_time(data
         torch.manual_seed(0)
         m = make_policy(dict(CONFIGS["tiny"], time_input=time_input), norm, FEATURES)
         assert m.uses_time is time_input
-        train_steps(m, same, 300, 3e-3)
+        train_steps(m, same, 600, 3e-3)
         err[time_input] = float((m.predict_chunk(same) - same[ACTION]).abs().mean())
     gap = float((batch[ACTION][30] - batch[ACTION][0]).abs().mean())
     assert err[False] > 0.3 * gap  # one answer for both halves: about half the gap off on average
