@@ -3,14 +3,53 @@
 As in ACT (and lerobot's ``modeling_act``), positional embeddings are added to queries and keys (not
 values) at every layer, layers are post-norm unless ``pre_norm``, and the decoder ends in a LayerNorm.
 Differences are only in execution: batch-first tensors (no transposes), one fused query+key projection
-for self-attention, fused SDPA kernels without materializing attention weights.
+for self-attention, fused SDPA kernels without materializing attention weights (except in training with
+attention dropout on CPU), and a CPU dropout whose mask costs a quarter of torch's (:func:`dropout`).
 """
 
 from __future__ import annotations
 
+import math
+
 import torch
 import torch.nn.functional as F
 from torch import Tensor, nn
+
+_KEEP_BITS = 15  # resolution of the keep test: p is rounded to a multiple of 2**-15
+
+
+def dropout(x: Tensor, p: float, training: bool) -> Tensor:
+    """Inverted dropout: zero each element with probability ``p``, scale the rest by 1 / (1 - p).
+
+    On CPU, ``F.dropout`` draws one random number per element (``bernoulli_``), which took a quarter of
+    a chunk-50 ACT update on 2 cores. Here each 64-bit word from torch's generator gives four 15-bit
+    uniforms, so the mask costs about a quarter as much; ``p`` is rounded to a multiple of 2**-15
+    (0.1 -> 0.100006). The draw uses the default generator, so ``torch.manual_seed`` fixes it.
+    Elsewhere (CUDA) it is ``F.dropout``.
+    """
+    if not training or p == 0.0:
+        return x
+    if x.device.type != "cpu":
+        return F.dropout(x, p, True)
+    n = x.numel()
+    words = torch.empty((n + 3) // 4, dtype=torch.int64).random_()  # 63 random bits each
+    bits = words.view(torch.int16)[:n].view(x.shape) & ((1 << _KEEP_BITS) - 1)
+    keep = bits >= round(p * (1 << _KEEP_BITS))
+    return x * keep.to(x.dtype).mul_(1.0 / (1.0 - p))
+
+
+class Dropout(nn.Module):
+    """``nn.Dropout`` on :func:`dropout` (the same ``p`` and train/eval behaviour)."""
+
+    def __init__(self, p: float) -> None:
+        super().__init__()
+        self.p = p
+
+    def forward(self, x: Tensor) -> Tensor:
+        return dropout(x, self.p, self.training)
+
+    def extra_repr(self) -> str:
+        return f"p={self.p}"
 
 
 def sinusoidal_pos_1d(n: int, dim: int) -> Tensor:
@@ -70,13 +109,18 @@ class Attention(nn.Module):
         mask = None
         if key_padding_mask is not None:
             mask = (~key_padding_mask)[:, None, None, :]
-        out = F.scaled_dot_product_attention(
-            self._heads(q),
-            self._heads(k),
-            self._heads(v),
-            attn_mask=mask,
-            dropout_p=self.dropout if self.training else 0.0,
-        )
+        q, k, v = self._heads(q), self._heads(k), self._heads(v)
+        if self.training and self.dropout > 0 and q.device.type == "cpu":
+            # SDPA's CPU kernel with dropout is the unfused math path with bernoulli_; the same
+            # attention with the cheaper mask
+            logits = (q @ k.transpose(-2, -1)) * (1.0 / math.sqrt(q.shape[-1]))
+            if mask is not None:
+                logits = logits.masked_fill(~mask, float("-inf"))
+            out = dropout(logits.softmax(dim=-1), self.dropout, True) @ v
+        else:
+            out = F.scaled_dot_product_attention(
+                q, k, v, attn_mask=mask, dropout_p=self.dropout if self.training else 0.0
+            )
         b, h, s, dh = out.shape
         return self.out_proj(out.transpose(1, 2).reshape(b, s, h * dh))
 
@@ -86,7 +130,7 @@ class FeedForward(nn.Module):
         super().__init__()
         self.linear1 = nn.Linear(dim, hidden)
         self.linear2 = nn.Linear(hidden, dim)
-        self.dropout = nn.Dropout(dropout)
+        self.dropout = Dropout(dropout)
         self.act = _activation(activation)
 
     def forward(self, x: Tensor) -> Tensor:
@@ -102,8 +146,8 @@ class EncoderLayer(nn.Module):
         self.ff = FeedForward(dim, ff, dropout, activation)
         self.norm1 = nn.LayerNorm(dim)
         self.norm2 = nn.LayerNorm(dim)
-        self.drop1 = nn.Dropout(dropout)
-        self.drop2 = nn.Dropout(dropout)
+        self.drop1 = Dropout(dropout)
+        self.drop2 = Dropout(dropout)
         self.pre_norm = pre_norm
 
     def forward(self, x: Tensor, pos: Tensor | None = None, key_padding_mask: Tensor | None = None) -> Tensor:
@@ -126,9 +170,9 @@ class DecoderLayer(nn.Module):
         self.norm1 = nn.LayerNorm(dim)
         self.norm2 = nn.LayerNorm(dim)
         self.norm3 = nn.LayerNorm(dim)
-        self.drop1 = nn.Dropout(dropout)
-        self.drop2 = nn.Dropout(dropout)
-        self.drop3 = nn.Dropout(dropout)
+        self.drop1 = Dropout(dropout)
+        self.drop2 = Dropout(dropout)
+        self.drop3 = Dropout(dropout)
         self.pre_norm = pre_norm
 
     def forward(
@@ -192,8 +236,10 @@ def xavier_init(module: nn.Module) -> None:
 
 __all__ = [
     "Attention",
+    "Dropout",
     "TransformerDecoder",
     "TransformerEncoder",
+    "dropout",
     "sinusoidal_pos_1d",
     "xavier_init",
 ]
