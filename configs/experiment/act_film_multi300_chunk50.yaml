@@ -1,0 +1,64 @@
+# @package _global_
+# Issue 5: the chunk length of the multi-task ACT, past 30. act_film_multi300_chunk30 (k = 30, 1.0 s at
+# 30 Hz) scored 168/500 nominal against act_film_multi300's 51/500 with k = 10: the largest change any run
+# here has made, as ACT's ablation (k = 1 to 100) predicts. This run is act_film_multi300_chunk30 with one
+# change, chunk_size 50 (1.67 s), on the same dataset, seed, schedule (10,000 updates of batch 64) and
+# evals (the temporal ensemble m = 0.1, the first 150 test episodes, then the other 350).
+#   vla pipeline experiment=tiny_aux_multi300 'only=[collect,convert]'   (the shared dataset)
+#   vla pipeline experiment=act_film_multi300_chunk50
+# Planned in session 35 before it ran, after timing 400 updates of each chunk length side by side on this
+# machine (2-core AMD EPYC, nothing else running; updates/s over updates 100-400, the frame cache built):
+# k = 10: 4.75 and 4.93, k = 30: 3.30, k = 50: 2.74; with the CPU dropout of this session's
+# vla/policies/transformer.py (torch's bernoulli_ mask took 25% of a k = 50 update): k = 50: 3.51. 10,000
+# updates at 3.51/s take 47.5 min; session 34's rate fell by a fifth over its run, which would make it 59.
+# If the training runs past 60 minutes, that is reported; the checkpoints every 2,500 updates say where
+# it stood.
+name: act_film_multi300_chunk50
+root: data/experiments/act_film_multi300_chunk50
+stages:
+  - train:
+      policy: act
+      chunk_size: 50
+      policy.language: minilm
+      policy.aux_target_weight: 1.0
+      policy.film: true
+      policy.small_cnn_channels: [16, 32, 64, 64]
+      policy.dim_model: 128
+      policy.n_heads: 4
+      policy.dim_feedforward: 512
+      policy.n_encoder_layers: 2
+      policy.n_decoder_layers: 1
+      policy.n_vae_encoder_layers: 2
+      dataset: data/experiments/tiny_aux_multi300/lerobot
+      out: ${root}/act_film
+      steps: 10000
+      batch_size: 64
+      val_episodes: 50
+      val_every: 2500
+      save_every: 2500
+      threads: 2
+      seed: 0
+  - eval:
+      checkpoint: ${root}/act_film
+      task: all
+      condition: nominal
+      episodes: 150
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: true
+      video_episodes: 1
+      out: ${root}/eval/nominal_ensemble0.1_150
+  - eval:
+      checkpoint: ${root}/act_film
+      task: all
+      condition: nominal
+      episodes: 350
+      seed: 100150
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/nominal_ensemble0.1_350
