@@ -8,8 +8,9 @@ Runs each benchmark script of ``scripts/`` in its own process (one at a time, so
 another) and the real ``vla eval``; keeps their raw JSON under ``bench/raw/``; writes ``bench/results.json``
 and ``bench/results.md``: physics steps/s, render fps per camera, env steps/s 1 and 2 processes, collect
 episodes/min (1 and 2 workers), convert frames/s, train samples/s (ours vs lerobot's ACTPolicy, matched),
-batch-1 inference latency p50/p95 (ours fp32, ours int8, lerobot's ACT), eval episodes/min; each
-comparison as a ratio measured in the same run, and a description of the machine.
+the CPU dropout against ``F.dropout`` (the op and a multi-task ACT update), batch-1 inference latency
+p50/p95 (ours fp32, ours int8, lerobot's ACT), eval episodes/min; each comparison as a ratio measured in
+the same run, and a description of the machine.
 """
 
 from __future__ import annotations
@@ -80,6 +81,16 @@ def sections(raw: Path, full: bool, scratch: Path) -> dict[str, list[str]]:
             *(["--episodes", "2", "--frames", "100"] if s else []),
             "--json",
             str(raw / "train.json"),
+        ],
+        "dropout": [
+            PY,
+            "scripts/bench_dropout.py",
+            "--chunks",
+            *(["10", "50"] if s else ["10", "30", "50"]),
+            "--iters",
+            "6" if s else "15",
+            "--json",
+            str(raw / "dropout.json"),
         ],
         "latency": [
             PY,
@@ -155,6 +166,15 @@ def headline(name: str, raw: Path, scratch: Path) -> dict:
             "batch_size": d["batch_size"],
             "image_size": d["image_size"],
         }
+    if name == "dropout":
+        return {
+            f"{'act_update' if r['what'].startswith('ACT') else r['what'].split()[0]}_k{r['chunk']}": {
+                "torch_ms": r["torch_ms"],
+                "ours_ms": r["ours_ms"],
+                "speedup": r["torch_ms"] / r["ours_ms"],
+            }
+            for r in d["rows"]
+        }
     if name == "latency":
         lr = d["lerobot_latency"]
         rows = {r["policy"]: r for r in d["latency"]}
@@ -227,6 +247,16 @@ def markdown(res: dict) -> str:
         row("train samples/s, lerobot ACTPolicy (matched)", t["lerobot_samples_per_s"], "{:.2f}")
         row("train ratio ours / lerobot", t["ratio_ours_over_lerobot"], "{:.2f}x")
         row("train ratio ours fp32 / lerobot", t["ratio_ours_fp32_over_lerobot"], "{:.2f}x")
+    if "dropout" in h:
+        for key, v in h["dropout"].items():
+            what, k = key.rsplit("_k", 1)
+            label = {"act_update": "ACT update (multi-task recipe, batch 64)"}.get(
+                what, f"dropout op, {what}"
+            )
+            L.append(
+                f"| {label}, chunk {k}, F.dropout / ours ms (speed-up) "
+                f"| {v['torch_ms']:.1f} / {v['ours_ms']:.1f} ({v['speedup']:.2f}x) |"
+            )
     if "latency" in h:
         lt = h["latency"]
         for label, key in (
@@ -267,7 +297,9 @@ def markdown(res: dict) -> str:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--full", action="store_true", help="longer loops and more episodes (about 45 min here)")
-    ap.add_argument("--only", nargs="+", choices=["sim", "collect", "convert", "train", "latency", "eval"])
+    ap.add_argument(
+        "--only", nargs="+", choices=["sim", "collect", "convert", "train", "dropout", "latency", "eval"]
+    )
     ap.add_argument(
         "--out", type=Path, default=ROOT / "bench", help="results.json, results.md and raw/ go here"
     )
