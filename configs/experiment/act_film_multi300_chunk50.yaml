@@ -13,6 +13,18 @@
 # updates at 3.51/s take 47.5 min; session 34's rate fell by a fifth over its run, which would make it 59.
 # If the training runs past 60 minutes, that is reported; the checkpoints every 2,500 updates say where
 # it stood.
+# Measured (session 35, 2-core AMD EPYC, nothing else running): train 50.4 min (3,025 s, 10,000 updates,
+# 3.3 updates/s throughout, 212 samples/s) plus 7 s of set-up, within issue 5's 60 minutes. Validation L1
+# 0.0189 (normalized actions, over 50 steps), target error 2.26 cm (chunk 30: 2.27), KL 3e-6. Temporal
+# ensemble m=0.1, nominal, wrong_object 0, fell 0, 3.4 and 3.1 ms p50 per call (the two runs; 4.8 and 4.0
+# p95), 357-371 calls per episode:
+#   the first 150: 78/150 (52.0%, CI 44.1-59.8%; cup 17, box 19, bottle 13, move cup 15, move box 14)
+#     against chunk 30's 49/150
+#   the other 350: 202/350 (57.7%, CI 52.5-62.8%)
+#   all 500: 280/500 (56.0%, CI 51.6-60.3%; cup 62, box 75, bottle 42, move cup 62, move box 39) against
+#     act_film_multi300_chunk30's 168/500 (33.6%, CI 29.6-37.9%; two-proportion z = 7.1) and
+#     act_film_multi300's 51/500; knocked_over 118, no_grasp 76 (chunk 30: 181, 126), dropped 20,
+#     stopped_short 6; touched 495, grasped 308 (chunk 30: 470, 192)
 name: act_film_multi300_chunk50
 root: data/experiments/act_film_multi300_chunk50
 stages:
@@ -62,3 +74,25 @@ stages:
       executor: ensemble
       executor.m: 0.1
       out: ${root}/eval/nominal_ensemble0.1_350
+  - eval:  # added after the plan, run after the nominal evals
+      checkpoint: ${root}/act_film
+      task: all
+      instructions: heldout
+      episodes: 150
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/heldout_paraphrases_ensemble0.1_150
+  - eval:  # added after the plan, run after the nominal evals
+      checkpoint: ${root}/act_film
+      task: all
+      condition: randomized
+      episodes: 150
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/randomized_ensemble0.1_150
