@@ -25,6 +25,11 @@
 #     act_film_multi300_chunk30's 168/500 (33.6%, CI 29.6-37.9%; two-proportion z = 7.1) and
 #     act_film_multi300's 51/500; knocked_over 118, no_grasp 76 (chunk 30: 181, 126), dropped 20,
 #     stopped_short 6; touched 495, grasped 308 (chunk 30: 470, 192)
+# Added after the plan, run after the nominal evals, the first 150 seeds, the ensemble m=0.1:
+#   held-out paraphrases (instructions=heldout): 70/150 (46.7%, CI 38.9-54.6%; cup 17, box 19, bottle 12,
+#     move cup 12, move box 10), wrong_object 0, against 78/150 on the training wording; issue 5 asks 50%
+#   randomized: 42/150 (28.0%, CI 21.4-35.7%; cup 13, box 6, bottle 4, move cup 10, move box 9); knocked_over
+#     55, no_grasp 48; issue 5 asks 60% (part of this eval shared the CPU with a test run)
 name: act_film_multi300_chunk50
 root: data/experiments/act_film_multi300_chunk50
 stages:
