@@ -30,6 +30,8 @@
 #     move cup 12, move box 10), wrong_object 0, against 78/150 on the training wording; issue 5 asks 50%
 #   randomized: 42/150 (28.0%, CI 21.4-35.7%; cup 13, box 6, bottle 4, move cup 10, move box 9); knocked_over
 #     55, no_grasp 48; issue 5 asks 60% (part of this eval shared the CPU with a test run)
+#   nominal with the ensemble m = 0.01 (ACT's value; newest of 50 weighs exp(-0.49) = 0.61 of the oldest):
+#     72/150 (48.0%, CI 40.2-55.9%) against 78/150 with m = 0.1, within the CI
 name: act_film_multi300_chunk50
 root: data/experiments/act_film_multi300_chunk50
 stages:
@@ -101,3 +103,14 @@ stages:
       executor: ensemble
       executor.m: 0.1
       out: ${root}/eval/randomized_ensemble0.1_150
+  - eval:  # added after the plan: the ensemble coefficient for the long chunk (issue 5's m ablation)
+      checkpoint: ${root}/act_film
+      task: all
+      condition: nominal
+      episodes: 150
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.01
+      out: ${root}/eval/nominal_ensemble0.01_150
