@@ -4,7 +4,7 @@ As in ACT (and lerobot's ``modeling_act``), positional embeddings are added to q
 values) at every layer, layers are post-norm unless ``pre_norm``, and the decoder ends in a LayerNorm.
 Differences are only in execution: batch-first tensors (no transposes), one fused query+key projection
 for self-attention, fused SDPA kernels without materializing attention weights (except in training with
-attention dropout on CPU), and a CPU dropout whose mask costs a quarter of torch's (:func:`dropout`).
+attention dropout on CPU), and a CPU dropout about 3x faster than torch's (:func:`dropout`).
 """
 
 from __future__ import annotations
@@ -23,7 +23,8 @@ def dropout(x: Tensor, p: float, training: bool) -> Tensor:
 
     On CPU, ``F.dropout`` draws one random number per element (``bernoulli_``), which took a quarter of
     a chunk-50 ACT update on 2 cores. Here each 64-bit word from torch's generator gives four 15-bit
-    uniforms, so the mask costs about a quarter as much; ``p`` is rounded to a multiple of 2**-15
+    uniforms, so it draws a quarter as many (2.75-2.95x faster forward and backward on ACT's feed-forward
+    activations, scripts/bench_dropout.py); ``p`` is rounded to a multiple of 2**-15
     (0.1 -> 0.100006). The draw uses the default generator, so ``torch.manual_seed`` fixes it.
     Elsewhere (CUDA) it is ``F.dropout``.
     """
