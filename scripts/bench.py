@@ -168,12 +168,13 @@ def headline(name: str, raw: Path, scratch: Path) -> dict:
         }
     if name == "dropout":
         return {
-            f"{'act_update' if r['what'].startswith('ACT') else r['what'].split()[0]}_k{r['chunk']}": {
-                "torch_ms": r["torch_ms"],
-                "ours_ms": r["ours_ms"],
-                "speedup": r["torch_ms"] / r["ours_ms"],
-            }
-            for r in d["rows"]
+            "rows": [
+                {
+                    **{key: r[key] for key in ("what", "chunk", "torch_ms", "ours_ms")},
+                    "speedup": r["torch_ms"] / r["ours_ms"],
+                }
+                for r in d["rows"]
+            ]
         }
     if name == "latency":
         lr = d["lerobot_latency"]
@@ -248,14 +249,10 @@ def markdown(res: dict) -> str:
         row("train ratio ours / lerobot", t["ratio_ours_over_lerobot"], "{:.2f}x")
         row("train ratio ours fp32 / lerobot", t["ratio_ours_fp32_over_lerobot"], "{:.2f}x")
     if "dropout" in h:
-        for key, v in h["dropout"].items():
-            what, k = key.rsplit("_k", 1)
-            label = {"act_update": "ACT update (multi-task recipe, batch 64)"}.get(
-                what, f"dropout op, {what}"
-            )
+        for r in h["dropout"]["rows"]:
             L.append(
-                f"| {label}, chunk {k}, F.dropout / ours ms (speed-up) "
-                f"| {v['torch_ms']:.1f} / {v['ours_ms']:.1f} ({v['speedup']:.2f}x) |"
+                f"| dropout: {r['what']}, chunk {r['chunk']}, F.dropout / ours ms (speed-up) "
+                f"| {r['torch_ms']:.1f} / {r['ours_ms']:.1f} ({r['speedup']:.2f}x) |"
             )
     if "latency" in h:
         lt = h["latency"]

@@ -10,9 +10,10 @@ a change in machine load hits both alike (medians of wall time after warm-up):
 - the op: forward and backward at the multi-task ACT recipe's activation shapes (batch 64, dim 128,
   feed-forward 512, 4 heads: the feed-forward hidden layer of the decoder, B x k x 512, and the decoder's
   self-attention weights, B x 4 x k x k);
-- a whole training update (forward, backward, AdamW) of that recipe's ACT (``act_film_multi300``:
-  small_cnn [16, 32, 64, 64], FiLM, dim 128, 2 encoder / 1 decoder / 2 CVAE layers; the hash instruction
-  encoder in place of MiniLM, which is frozen and the same either way) on one synthetic batch of 64 at
+- a whole training update (forward, backward, AdamW) of that recipe's ACT (the policy of
+  ``configs/experiment/act_film_multi300_chunk50.yaml``'s train stage: small_cnn [16, 32, 64, 64], FiLM,
+  dim 128, 2 encoder / 1 decoder / 2 CVAE layers; the hash instruction encoder in place of MiniLM, which
+  is frozen and the same either way, and no auxiliary target head) on one synthetic batch of 64 at
   64 x 64, where "torch" puts ``F.dropout`` back in every dropout of the transformer layers (the
   attention weights included, as SDPA's CPU math path does).
 """
@@ -27,13 +28,14 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # scripts/: _benchenv
-from _benchenv import machine, setup  # noqa: E402
+from _benchenv import ROOT, machine, setup, usage_error  # noqa: E402
 
 setup()
 
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
 import torch.nn.functional as F  # noqa: E402
+import yaml  # noqa: E402
 from bench_policies import synthetic_batch  # noqa: E402
 from rich.console import Console  # noqa: E402
 from rich.table import Table  # noqa: E402
@@ -42,19 +44,17 @@ import vla.policies.transformer as transformer  # noqa: E402
 from vla.policies import Normalization, PolicyFeatures, make_policy  # noqa: E402
 
 OURS = transformer.dropout
-IMPLS = {"torch": lambda x, p, training: F.dropout(x, p, training), "ours": OURS}
-RECIPE = dict(
-    name="act",
-    language="hash",
-    film=True,
-    small_cnn_channels=[16, 32, 64, 64],
-    dim_model=128,
-    n_heads=4,
-    dim_feedforward=512,
-    n_encoder_layers=2,
-    n_decoder_layers=1,
-    n_vae_encoder_layers=2,
-)
+IMPLS = {"torch": F.dropout, "ours": OURS}
+EXPERIMENT = ROOT / "configs" / "experiment" / "act_film_multi300_chunk50.yaml"
+
+
+def recipe() -> dict:
+    """The policy of the experiment's train stage (its ``policy.*`` overrides), with the hash encoder and
+    without the auxiliary target head (the synthetic batch has no target label; the head is a small MLP
+    outside the transformer)."""
+    train = next(st["train"] for st in yaml.safe_load(EXPERIMENT.read_text())["stages"] if "train" in st)
+    cfg = {key.removeprefix("policy."): v for key, v in train.items() if key.startswith("policy.")}
+    return {**cfg, "name": train["policy"], "language": "hash", "aux_target_weight": 0.0}
 
 
 def in_turns(fns: dict, warmup: int, iters: int) -> dict[str, float]:
@@ -89,7 +89,7 @@ def bench_update(k: int, warmup: int, iters: int) -> dict:
     norm = Normalization(np.zeros(31), np.ones(31), -np.ones(31), np.ones(31))
     torch.manual_seed(0)
     model = make_policy(
-        {**RECIPE, "chunk_size": k}, norm, PolicyFeatures(("head", "wrist"), (64, 64))
+        {**recipe(), "chunk_size": k}, norm, PolicyFeatures(("head", "wrist"), (64, 64))
     ).train()
     opt = torch.optim.AdamW([p for p in model.parameters() if p.requires_grad], lr=1e-5, fused=True)
     batch = synthetic_batch(64, k, 64)
@@ -116,6 +116,8 @@ def main() -> None:
     ap.add_argument("--iters", type=int, default=15)
     ap.add_argument("--json", type=Path, default=None)
     args = ap.parse_args()
+    if min(args.chunks + [args.threads, args.iters]) < 1 or args.warmup < 0:
+        usage_error("--chunks, --threads and --iters must be >= 1 and --warmup >= 0")
     torch.set_num_threads(args.threads)
     torch.set_flush_denormal(True)
     rows = []
