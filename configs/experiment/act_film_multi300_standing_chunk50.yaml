@@ -16,6 +16,28 @@
 # Eval: robot=g1_standing, the temporal ensemble (m = 0.1), nominal, the first 150 test episodes (seeds
 # 100000..100149, 30 per task; fixed-pelvis chunk 50: 78/150) and then the other 350 (seeds
 # 100150..100499; fixed pelvis: 202/350, 280/500 on all 500). One training seed on each side.
+# Measured (session 36, 2-core AMD EPYC, nothing else running): the standing dataset rebuilt by its pipeline
+#   line above (collects 616 s and 630 s, convert 1,369 s; the same 818 episodes and 255,283 frames as
+#   sessions 29 and 32). Train 53.6 min (3,219 s, 10,000 updates, 3.1 updates/s, 205 samples/s) + 95 s of
+#   set-up, 768 train / 50 validation episodes; validation L1 0.0325 (fixed pelvis: 0.0189), target error
+#   2.55 cm (2.26), KL 4e-6. Through the balance layer, the temporal ensemble m=0.1, nominal, 3.2 and 3.4 ms
+#   p50 per call (the two runs), 390-392 calls per episode:
+#   the first 150: 34/150 (22.7%, CI 16.7-30.0%; cup 12, box 7, bottle 0, move cup 8, move box 7) against
+#     the fixed-pelvis chunk-50 ACT's 78/150; fell 17 (14 of them bottle)
+#   the other 350: 110/350 (31.4%, CI 26.8-36.5%), fell 23
+#   all 500: 144/500 (28.8%, CI 25.0-32.9%; cup 40, box 31, bottle 8, move cup 36, move box 29) against the
+#     fixed pelvis's 280/500 (56.0%): 27.2 points below (two-proportion z = 8.7). Fell 40/500 (8.0%): bottle
+#     34, move cup 5, cup 1; 34 of the 40 at control steps 198-223, the phase where the standing expert's own
+#     DART-noised bottle demos fell (12 of their 16 falls at steps 184-224). knocked_over 188, no_grasp 109,
+#     stopped_short 14, dropped 3, timeout 2; touched 487, grasped 130 (fixed pelvis: 495, 308).
+# Neither of issue 8's numbers holds for this recipe: 27.2 points below (the issue allows 15) and falls 8.0%
+# (it allows 2%). Against session 32's chunk-10 standing ACT (25/500, fell 4/500) the chunk of 50 lifts the
+# standing success by the same factor as the fixed pelvis's (25 to 144, 5.8x; 51 to 280, 5.5x), so the gap in
+# points grows from 5 to 27, and the policy falls ten times as often, nearly all in the bottle's reach.
+# Added after the plan, the first 150, the ensemble m=0.1:
+#   the balance layer's ankle strategy (robot.ankle_feedback=[1.5, 0.1], which cut the noised expert's falls
+#     from 27/300 to 8/300 in session 30): 31/150 (20.7%, CI 15.0-27.8%), fell 14 (all bottle, steps
+#     198-224) against 34/150 and 17 without it: no fix for these falls.
 name: act_film_multi300_standing_chunk50
 root: data/experiments/act_film_multi300_standing_chunk50
 stages:
@@ -67,3 +89,16 @@ stages:
       executor: ensemble
       executor.m: 0.1
       out: ${root}/eval/nominal_ensemble0.1_350
+  - eval:  # added after the plan: the balance layer's ankle strategy (robot.ankle_feedback) under the same policy
+      robot: g1_standing
+      robot.ankle_feedback: [1.5, 0.1]
+      checkpoint: ${root}/act_film
+      task: all
+      condition: nominal
+      episodes: 150
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/nominal_ankle_ensemble0.1_150
