@@ -27,7 +27,7 @@
 #   the other 350: 110/350 (31.4%, CI 26.8-36.5%), fell 23
 #   all 500: 144/500 (28.8%, CI 25.0-32.9%; cup 40, box 31, bottle 8, move cup 36, move box 29) against the
 #     fixed pelvis's 280/500 (56.0%): 27.2 points below (two-proportion z = 8.7). Fell 40/500 (8.0%): bottle
-#     34, move cup 5, cup 1; 34 of the 40 at control steps 198-223, the phase where the standing expert's own
+#     34, move cup 5, cup 1; all 34 bottle falls at control steps 198-223, where the standing expert's own
 #     DART-noised bottle demos fell (12 of their 16 falls at steps 184-224). knocked_over 188, no_grasp 109,
 #     stopped_short 14, dropped 3, timeout 2; touched 487, grasped 130 (fixed pelvis: 495, 308).
 # Neither of issue 8's numbers holds for this recipe: 27.2 points below (the issue allows 15) and falls 8.0%
