@@ -175,6 +175,7 @@ def main(argv: list[str] | None = None) -> int:
                 "balance_ms_per_tick": ps.get("balance_ms_per_tick") or 0.0,
                 "env_ms_per_step": 1000.0 * r.timings.get("env", 0.0) / max(r.steps, 1),
                 "events": r.events,
+                "arm_yield_steps": r.episode_stats.get("arm_yield_steps"),
             }
             rows.append(row)
             per_task[r.task].append(row)

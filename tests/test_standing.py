@@ -5,6 +5,8 @@ Real MuJoCo and real mink, physics only (no cameras).
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -21,7 +23,7 @@ from vla.sim.balance import (
 from vla.sim.config import RobotConfig, SimConfig
 from vla.sim.env import G1TableEnv
 from vla.sim.randomization import load_condition
-from vla.sim.robots import LEG_JOINTS, RobotRig, joint_index, load_robot
+from vla.sim.robots import LEG_JOINTS, RIGHT_ARM_SLICE, RobotRig, joint_index, load_robot
 from vla.sim.tasks import load_task
 
 
@@ -258,9 +260,11 @@ def test_a_blocked_descent_re_grasps_instead_of_pushing(env):
 
 
 def _standing(ankle_feedback) -> RobotConfig:
-    import dataclasses
-
-    return dataclasses.replace(load_robot("g1_standing"), ankle_feedback=list(ankle_feedback))
+    """The standing robot with these ankle gains and the arm yield off (the ankle strategy alone, as its
+    measurements were made)."""
+    return dataclasses.replace(
+        load_robot("g1_standing"), ankle_feedback=list(ankle_feedback), arm_yield_margin=0.0
+    )
 
 
 def test_ankle_strategy_adds_the_measured_pelvis_pitch_to_the_ankle_targets(env):
@@ -324,6 +328,74 @@ def test_ankle_strategy_damps_a_backward_push():
         peaks.append(peak)
         e.close()
     assert peaks[0] < 0.5 * peaks[1] and peaks[1] > 1.0
+
+
+def _arms_into_the_table(e: G1TableEnv) -> np.ndarray:
+    """The home posture with the waist pitched 0.3 rad forward and both shoulders pitched 0.6 rad
+    forward: the hands press down into the table in front of the feet (31 targets, rad)."""
+    from vla.sim.robots import UPPER_BODY_JOINTS
+
+    cmd = e.home_posture.copy()
+    for name, delta in (("left_shoulder_pitch_joint", -0.6), ("right_shoulder_pitch_joint", -0.6)):
+        cmd[UPPER_BODY_JOINTS.index(name)] += delta
+    cmd[UPPER_BODY_JOINTS.index("waist_pitch_joint")] = 0.3
+    return cmd
+
+
+def test_arm_yield_keeps_the_robot_standing_when_its_hands_press_on_the_table():
+    """Arms driven down into the table over 1 s (:func:`_arms_into_the_table`) tip the robot backward
+    over its heels with the kinematic reference alone (measured: a fall after 83 control steps). With
+    ``arm_yield_margin`` 0.03 the arms yield once the centre of pressure nears the heels and the robot
+    stands through 5 s of the same command (measured: 0.1 deg of pelvis pitch); the episode statistics
+    count the yielding steps."""
+    outcomes = []
+    for margin in (0.0, 0.03):
+        robot = dataclasses.replace(load_robot("g1_standing"), arm_yield_margin=margin)
+        e = G1TableEnv(SimConfig(cameras=[]), robot, load_task("pick_red_cup"), render=False)
+        e.reset(seed=0)
+        home, cmd = e.home_posture, _arms_into_the_table(e)
+        fell, peak = False, 0.0
+        for k in range(int(round(5.0 / e.control_dt))):
+            _, _, _, _, info = e.step(home + min(1.0, k * e.control_dt) * (cmd - home), render=False)
+            peak = max(peak, _tilt_deg(e.data, e.rig.pelvis_body))
+            if info["fell"]:
+                fell = True
+                break
+        cop, touching = e.rig.contacts(e.data)
+        inside = e.rig.edge_distance(cop)
+        outcomes.append((fell, peak, e.episode_stats().get("arm_yield_steps"), touching.all(), inside))
+        e.close()
+    (fell_off, _, steps_off, _, _), (fell_on, peak_on, steps_on, touching_on, inside_on) = outcomes
+    assert fell_off and steps_off is None
+    assert not fell_on and peak_on < 2.0 and steps_on > 0 and touching_on and inside_on > 0
+
+
+def test_arm_yield_leaves_the_command_alone_while_no_arm_touches_anything(env):
+    """From the reset state (nothing pressed, the centre of pressure well inside), the rig with the arm
+    yield writes the same actuator targets as the rig without it, for the home posture and for a reach;
+    and the yield's margin is checked at construction."""
+    import copy
+
+    standing = load_robot("g1_standing")
+    assert standing.arm_yield_margin == 0.03  # on by default (configs/robot/g1_standing.yaml)
+    on = make_rig(standing, env.model, env.control_dt)
+    off = make_rig(dataclasses.replace(standing, arm_yield_margin=0.0), env.model, env.control_dt)
+    env.reset(seed=0)
+    reach = env.home_posture.copy()
+    reach[RIGHT_ARM_SLICE.start] -= 0.3  # right shoulder pitch forward, in the air
+    for target in (env.home_posture, reach):
+        data = [copy.copy(env.data), copy.copy(env.data)]
+        for rig, d in zip((on, off), data, strict=True):
+            rig.reset(d)
+            rig.command(d, target)
+        assert np.array_equal(data[0].ctrl, data[1].ctrl)
+        assert on.arm_share.tolist() == [1.0, 1.0] and on.episode_stats() == {"arm_yield_steps": 0}
+        assert off.episode_stats() == {}
+    for bad in (-0.01, 0.05, float("nan")):
+        with pytest.raises(ConfigError, match="arm_yield_margin must be"):
+            dataclasses.replace(load_robot("g1_standing"), arm_yield_margin=bad)
+    with pytest.raises(ConfigError, match="set robot.balance=wholebody"):
+        RobotConfig(name="x", arm_yield_margin=0.03)
 
 
 @pytest.mark.slow

@@ -57,6 +57,7 @@ stages:
       seed: 0
   - eval:
       robot: g1_standing
+      robot.arm_yield_margin: 0.0  # as measured: the balance layer before its arm yield (session 37)
       checkpoint: ${root}/act_film
       task: all
       condition: nominal
@@ -71,6 +72,7 @@ stages:
       out: ${root}/eval/nominal_ensemble0.1_150
   - eval:
       robot: g1_standing
+      robot.arm_yield_margin: 0.0  # as measured: the balance layer before its arm yield (session 37)
       checkpoint: ${root}/act_film
       task: all
       condition: nominal

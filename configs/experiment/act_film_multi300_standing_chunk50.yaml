@@ -65,6 +65,7 @@ stages:
       seed: 0
   - eval:
       robot: g1_standing
+      robot.arm_yield_margin: 0.0  # as measured: the balance layer before its arm yield (session 37)
       checkpoint: ${root}/act_film
       task: all
       condition: nominal
@@ -79,6 +80,7 @@ stages:
       out: ${root}/eval/nominal_ensemble0.1_150
   - eval:
       robot: g1_standing
+      robot.arm_yield_margin: 0.0  # as measured: the balance layer before its arm yield (session 37)
       checkpoint: ${root}/act_film
       task: all
       condition: nominal
@@ -91,6 +93,7 @@ stages:
       out: ${root}/eval/nominal_ensemble0.1_350
   - eval:  # added after the plan: the balance layer's ankle strategy (robot.ankle_feedback) under the same policy
       robot: g1_standing
+      robot.arm_yield_margin: 0.0  # as measured: the balance layer before its arm yield (session 37)
       robot.ankle_feedback: [1.5, 0.1]
       checkpoint: ${root}/act_film
       task: all
@@ -102,3 +105,29 @@ stages:
       executor: ensemble
       executor.m: 0.1
       out: ${root}/eval/nominal_ankle_ensemble0.1_150
+  - eval:  # added after the plan (session 37): the balance layer's arm yield (robot.arm_yield_margin) under the same policy
+      robot: g1_standing
+      robot.arm_yield_margin: 0.03
+      checkpoint: ${root}/act_film
+      task: all
+      condition: nominal
+      episodes: 150
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/nominal_yield0.03_ensemble0.1_150
+  - eval:  # added after the plan (session 37): the arm yield on the other 350
+      robot: g1_standing
+      robot.arm_yield_margin: 0.03
+      checkpoint: ${root}/act_film
+      task: all
+      condition: nominal
+      episodes: 350
+      seed: 100150
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/nominal_yield0.03_ensemble0.1_350

@@ -36,6 +36,7 @@ root: data/experiments/tiny_film_multi300_standing
 stages:
   - collect:
       robot: g1_standing
+      robot.arm_yield_margin: 0.0  # as measured: the balance layer before its arm yield (session 37)
       task: all
       episodes: 500
       seed: 0
@@ -47,6 +48,7 @@ stages:
       out: ${root}/episodes_a
   - collect:
       robot: g1_standing
+      robot.arm_yield_margin: 0.0  # as measured: the balance layer before its arm yield (session 37)
       task: all
       episodes: 500
       seed: 500
@@ -81,6 +83,7 @@ stages:
       seed: 0
   - eval:
       robot: g1_standing
+      robot.arm_yield_margin: 0.0  # as measured: the balance layer before its arm yield (session 37)
       checkpoint: ${root}/tiny_tokens_film
       task: all
       condition: nominal
@@ -95,6 +98,7 @@ stages:
       out: ${root}/eval/nominal_ensemble0.1_150
   - eval:
       robot: g1_standing
+      robot.arm_yield_margin: 0.0  # as measured: the balance layer before its arm yield (session 37)
       checkpoint: ${root}/tiny_tokens_film
       task: all
       condition: nominal

@@ -41,6 +41,21 @@ on roll made the robot fall from a sideways push of 80 N for 0.3 s that it stand
 It is off by default: it lowers the expert's falls under action noise, but a held sideways lean that
 tips the robot backward falls sooner with it (``configs/robot/g1_standing.yaml`` has the measurements).
 
+The arm yield (``robot.arm_yield_margin``, m; off at 0) keeps the hands from pushing the robot over. The
+reference cannot see a hand pressing on an object or the table: the legs hold their pose and the whole
+robot tips about its heels once the push's moment exceeds its weight's (a policy's wrist pressing 40-50 N
+on a knocked-over bottle for a second did that). Each tick the layer measures the centre of pressure of
+the feet (:meth:`WholeBodyBalance.centre_of_pressure`). While it lies within the margin of the support
+polygon's edge, each arm (its 7 joints and its hand's 7) that touches anything but the robot loses its
+share of the command: its targets become the measured joints plus the gravity hold (``qfrc_bias / kp``)
+plus ``share * (commanded - that)``, where ``share`` falls from 1 to 0 over ``YIELD_SECONDS`` and rises
+back over ``RECOVER_SECONDS`` once the centre of pressure is more than ``1.5 * margin`` inside or the arm
+touches nothing. A yielded arm presses with its damping only (the fingers too: a thumb pressing a fallen
+bottle pushed 40 N), and an arm that touches nothing tracks its command as before. Shifting the CoM
+target against the measured contact moment instead was tried and made things worse: a hand resting on
+the table pressed harder as the robot leaned forward to balance it, and the robot fell onto the table
+within 3 s (the policy's seeds 100002 and 100007).
+
 Units: metres, radians, seconds; targets in the world frame.
 """
 
@@ -54,8 +69,12 @@ from vla.errors import ConfigError
 from vla.sim.config import RobotConfig
 from vla.sim.robots import (
     FREE_JOINT,
+    LEFT_ARM_SLICE,
+    LEFT_HAND_SLICE,
     LEG_JOINTS,
     PELVIS_BODY,
+    RIGHT_ARM_SLICE,
+    RIGHT_HAND_SLICE,
     WAIST_JOINTS,
     WAIST_SLICE,
     RobotRig,
@@ -91,6 +110,13 @@ ANKLE_PITCH = [LEG_JOINTS.index("left_ankle_pitch_joint"), LEG_JOINTS.index("rig
 """Positions of the ankle pitch joints in ``LEG_JOINTS`` (the leg actuators' order)."""
 ANKLE_FEEDBACK_LIMIT = 0.1
 """|ankle pitch offset| (rad) the ankle strategy may add to the reference."""
+YIELD_SECONDS = 0.1
+"""Seconds over which an arm's share of the command falls from 1 to 0 while the centre of pressure is
+within ``robot.arm_yield_margin`` of the support polygon's edge."""
+RECOVER_SECONDS = 0.5
+"""Seconds over which it rises back from 0 to 1 once the centre of pressure is well inside again."""
+ARM_ROOTS = ("left_shoulder_pitch_link", "right_shoulder_pitch_link")
+"""The first body of each arm: an arm's contacts are those of the bodies below it (hand included)."""
 
 
 class WholeBodyBalance(RobotRig):
@@ -100,7 +126,8 @@ class WholeBodyBalance(RobotRig):
     (wall time in the QP since construction), :attr:`ticks` (control steps solved), :attr:`infeasible`
     (QP solves without a solution: the reference held still). Set at each reset: :attr:`support_box`
     (world x min, x max, y min, y max of the feet's contact spheres, m), :attr:`support_centre` and
-    :attr:`com_start` (world, m).
+    :attr:`com_start` (world, m); the arm yield's :attr:`arm_share` (left, right: the share of each
+    arm's command it passes, 1 = all) and :attr:`yield_ticks` (control steps with an arm yielding).
     """
 
     def __init__(self, cfg: RobotConfig, model, control_dt: float) -> None:
@@ -156,6 +183,10 @@ class WholeBodyBalance(RobotRig):
         self.support_box = np.zeros(4)
         self._pelvis_quat0 = np.array([1.0, 0.0, 0.0, 0.0])
         self.ankle_kp, self.ankle_kd = cfg.ankle_feedback
+        self.yield_margin = cfg.arm_yield_margin
+        self._setup_contacts(model)
+        self.arm_share = np.ones(2)
+        self.yield_ticks = 0
 
     @property
     def joint_bounds(self) -> dict[str, tuple[float, float]]:
@@ -201,6 +232,8 @@ class WholeBodyBalance(RobotRig):
         self.com_task.set_target(self.com_start)
         self._rest = q.copy()
         self._pelvis_quat0 = q[self.free_qpos + 3 : self.free_qpos + 7].copy()
+        self.arm_share = np.ones(2)
+        self.yield_ticks = 0
         posture = q.copy()
         posture[self.legs.qpos] = self.leg_posture
         self.posture_task.set_target(posture)
@@ -246,6 +279,8 @@ class WholeBodyBalance(RobotRig):
         self._q = q = self.ik.solve(q, self.control_dt)
         out = upper.copy()
         out[WAIST_SLICE] = q[waist_q]
+        if self.yield_margin > 0:
+            self._yield_arms(data, out)
         data.ctrl[self.upper.actuator] = np.clip(out, self.ctrl_low, self.ctrl_high)
         legs = q[self.legs.qpos]
         if self.ankle_kp or self.ankle_kd:
@@ -254,6 +289,89 @@ class WholeBodyBalance(RobotRig):
             offset = self.ankle_kp * tilt[1] + self.ankle_kd * rate[1]
             legs[ANKLE_PITCH] += np.clip(offset, -ANKLE_FEEDBACK_LIMIT, ANKLE_FEEDBACK_LIMIT)
         data.ctrl[self.legs.actuator] = legs
+
+    def episode_stats(self) -> dict:
+        """With the arm yield on: ``arm_yield_steps``, the control steps since reset in which an arm
+        yielded (its share of the command below 1)."""
+        return {"arm_yield_steps": int(self.yield_ticks)} if self.yield_margin > 0 else {}
+
+    def _setup_contacts(self, model) -> None:
+        """Body masks for the contact checks: the robot's bodies, the feet, and each arm's."""
+        self._robot_body = np.zeros(model.nbody, dtype=bool)
+        self._arm_of_body = np.full(model.nbody, -1)
+        roots = [model.body(n).id for n in ARM_ROOTS]
+        for b in range(model.nbody):
+            r = b
+            while r > 0:
+                if r in roots:
+                    self._arm_of_body[b] = roots.index(r)
+                if r == self.pelvis_body:
+                    self._robot_body[b] = True
+                    break
+                r = int(model.body_parentid[r])
+        self._foot_body = np.zeros(model.nbody, dtype=bool)
+        self._foot_body[[model.body(n).id for n in FOOT_BODIES]] = True
+        self._arm_slots = [
+            np.arange(LEFT_ARM_SLICE.start, LEFT_HAND_SLICE.stop),
+            np.arange(RIGHT_ARM_SLICE.start, RIGHT_HAND_SLICE.stop),
+        ]
+        self._arm_kp = [model.actuator_gainprm[self.upper.actuator[s], 0].copy() for s in self._arm_slots]
+
+    def contacts(self, data) -> tuple[np.ndarray, np.ndarray]:
+        """The measured centre of pressure of the feet on the floor (world x, y, m; the support centre
+        when they carry no load) and, per arm (left, right), whether it touches anything outside the
+        robot (table, objects)."""
+        model = self.model
+        f6 = np.empty(6)
+        fz, moment = 0.0, np.zeros(2)
+        touching = np.zeros(2, dtype=bool)
+        for i in range(data.ncon):
+            c = data.contact[i]
+            b1, b2 = int(model.geom_bodyid[c.geom1]), int(model.geom_bodyid[c.geom2])
+            r1, r2 = self._robot_body[b1], self._robot_body[b2]
+            if r1 == r2:
+                continue  # inside the robot, or between two other bodies
+            b = b1 if r1 else b2
+            if self._foot_body[b]:
+                mujoco.mj_contactForce(model, data, i, f6)
+                z = abs(float(f6[0] * c.frame[2]))  # world z of the normal force
+                fz += z
+                moment += z * c.pos[:2]
+            elif self._arm_of_body[b] >= 0:
+                touching[self._arm_of_body[b]] = True
+        cop = moment / fz if fz > 1e-6 else self.support_centre[:2].copy()
+        return cop, touching
+
+    def centre_of_pressure(self, data) -> np.ndarray:
+        """The measured centre of pressure of the feet (world x, y, m): :meth:`contacts`."""
+        return self.contacts(data)[0]
+
+    def edge_distance(self, cop: np.ndarray) -> float:
+        """How far (m) a point (world x, y) lies inside the support polygon (negative: outside)."""
+        lo_x, hi_x, lo_y, hi_y = self.support_box
+        return float(min(cop[0] - lo_x, hi_x - cop[0], cop[1] - lo_y, hi_y - cop[1]))
+
+    def _yield_arms(self, data, out: np.ndarray) -> None:
+        """The arm yield (module docstring): update each arm's share of its command from the measured
+        centre of pressure and blend the targets in ``out`` (31, rad) toward the held measured arm."""
+        cop, touching = self.contacts(data)
+        inside = self.edge_distance(cop)
+        dt = self.control_dt
+        for arm in range(2):
+            if inside < self.yield_margin and touching[arm]:
+                self.arm_share[arm] = max(0.0, self.arm_share[arm] - dt / YIELD_SECONDS)
+            elif inside > 1.5 * self.yield_margin or not touching[arm]:
+                self.arm_share[arm] = min(1.0, self.arm_share[arm] + dt / RECOVER_SECONDS)
+            share = self.arm_share[arm]
+            if share >= 1.0:
+                continue
+            slots = self._arm_slots[arm]
+            held = (
+                data.qpos[self.upper.qpos[slots]] + data.qfrc_bias[self.upper.dof[slots]] / self._arm_kp[arm]
+            )
+            out[slots] = held + share * (out[slots] - held)
+        if (self.arm_share < 1.0).any():
+            self.yield_ticks += 1
 
     def pelvis_tilt(self, data) -> tuple[np.ndarray, np.ndarray]:
         """The measured pelvis rotation since reset as a rotation vector (rad; x roll, y pitch, z yaw, in

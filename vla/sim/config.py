@@ -155,7 +155,11 @@ class RobotConfig:
     the measured pelvis pitch: each tick it adds ``kp * pitch + kd * pitch_rate`` (rad per rad, rad per
     rad/s; the pelvis's pitch relative to its reset orientation and its body-frame rate), clipped to
     ``vla.sim.balance.ANKLE_FEEDBACK_LIMIT``, to both ankle pitch targets; ``[0, 0]``: none, the legs
-    follow the kinematic reference alone (``balance: wholebody`` only).
+    follow the kinematic reference alone (``balance: wholebody`` only). arm_yield_margin (m): when the
+    measured centre of pressure of the feet comes within this distance of the support polygon's edge,
+    the balance layer stops pressing with the arms that touch something (their targets yield to the
+    measured arm, held against gravity) until it is back inside; 0: off (``balance: wholebody`` only;
+    :class:`vla.sim.balance.WholeBodyBalance`).
     """
 
     name: str = "g1_fixed"
@@ -172,6 +176,7 @@ class RobotConfig:
     fall_tilt_deg: float = 45.0
     waist_max_velocity: list[float] = field(default_factory=list)
     ankle_feedback: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    arm_yield_margin: float = 0.0
 
     def __post_init__(self) -> None:
         _check(bool(self.name), "robot.name must not be empty")
@@ -221,6 +226,19 @@ class RobotConfig:
             not any(self.ankle_feedback) or self.balance != "none",
             "robot.ankle_feedback is part of the balance layer: set robot.balance=wholebody "
             "(with fixed_base: false) or leave it [0, 0]",
+        )
+        _check(
+            isinstance(self.arm_yield_margin, (int, float))
+            and not isinstance(self.arm_yield_margin, bool)
+            and math.isfinite(self.arm_yield_margin)
+            and 0 <= self.arm_yield_margin < 0.05,
+            f"robot.arm_yield_margin must be a distance in [0, 0.05) m, got {self.arm_yield_margin}",
+        )
+        self.arm_yield_margin = float(self.arm_yield_margin)
+        _check(
+            not self.arm_yield_margin or self.balance != "none",
+            "robot.arm_yield_margin is part of the balance layer: set robot.balance=wholebody "
+            "(with fixed_base: false) or leave it 0",
         )
 
 

@@ -284,8 +284,9 @@ class G1TableEnv:
         return self.monitor.failure_mode()
 
     def episode_stats(self) -> dict:
-        """What happened to the objects this episode (JSON-serializable)."""
-        return self.monitor.stats.as_dict()
+        """What happened to the objects this episode, and what the robot rig reports of it (the balance
+        layer's arm yield: :meth:`vla.sim.robots.RobotRig.episode_stats`), JSON-serializable."""
+        return {**self.monitor.stats.as_dict(), **self.rig.episode_stats()}
 
     def render(self) -> dict[str, np.ndarray]:
         """Images of the enabled cameras now, by camera name (``head``, ``wrist``)."""

@@ -203,6 +203,10 @@ class RobotRig:
         data.ctrl[self.upper.actuator] = upper_target
         data.ctrl[self.legs.actuator] = self.leg_posture
 
+    def episode_stats(self) -> dict:
+        """What the rig adds to the env's episode statistics since the last reset (none here)."""
+        return {}
+
     def fallen(self, data) -> bool:
         """A free pelvis below ``fall_height`` or tilted more than ``fall_tilt_deg`` (always False when
         fixed)."""
