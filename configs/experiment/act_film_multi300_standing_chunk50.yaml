@@ -38,6 +38,23 @@
 #   the balance layer's ankle strategy (robot.ankle_feedback=[1.5, 0.1], which cut the noised expert's falls
 #     from 27/300 to 8/300 in session 30): 31/150 (20.7%, CI 15.0-27.8%), fell 14 (all bottle, steps
 #     198-224) against 34/150 and 17 without it: no fix for these falls.
+# Added in session 37, after the plan: the balance layer's arm yield (robot.arm_yield_margin=0.03, now
+#   g1_standing's default; the stages above pin it off as they ran). In the two falls traced (seeds 100002
+#   and 100007) a wrist or thumb pressed 40-50 N on the knocked-over bottle for about a second until the
+#   robot tipped back over its heels; the yield stops an arm that touches something from pressing while
+#   the feet's centre of pressure is within 3 cm of the support polygon's edge. The same checkpoint, seeds
+#   and executor:
+#   the first 150: 47/150 (31.3%, CI 24.5-39.1%; cup 16, box 9, bottle 4, move cup 10, move box 8), fell 0
+#     (0.02 m, run outside this file to pick the margin: 45/150, fell 1)
+#   the other 350: 123/350 (35.1%, CI 30.3-40.3%), fell 0
+#   all 500: 170/500 (34.0%, CI 30.0-38.3%; cup 45, box 35, bottle 16, move cup 49, move box 25), fell 0/500
+#     against 144/500 and 40 falls without it (paired by seed: 53 episodes won, 27 lost; McNemar chi2 7.8);
+#     the 17 falls of the first 150 became 12 knocked_over, 3 no_grasp, 2 successes. knocked_over 174,
+#     no_grasp 125, stopped_short 17, dropped 8, timeout 6; touched 486, grasped 165. The yield acted in 479
+#     of the 500 episodes. 4.0-4.1 ms p50 per call, 402-403 calls per episode.
+#   Against the fixed pelvis's 280/500: 22.0 points below (z = 7.0). The falls half of issue 8 holds (0/500,
+#   at most 2% asked); the success half does not (the issue allows 15 points). The policy was trained on
+#   demonstrations collected without the yield, which acts in 193 of the clean expert's 250 episodes.
 name: act_film_multi300_standing_chunk50
 root: data/experiments/act_film_multi300_standing_chunk50
 stages:

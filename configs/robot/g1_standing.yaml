@@ -40,12 +40,13 @@ ankle_feedback: [0.0, 0.0]
 # Arm yield of the balance layer (m, vla.sim.balance; 0: off): while the measured centre of pressure of
 # the feet is within this distance of the support polygon's edge, an arm (and its hand) that touches the
 # table or an object stops pressing. Without it, act_film_multi300_standing_chunk50 fell in 40 of 500
-# episodes, 34 of them with a wrist or thumb pressing 40-50 N on a knocked-over bottle until the robot
-# tipped back over its heels. Measured on that policy (the first 150 test seeds, temporal ensemble
-# m=0.1): 0 (off) 34/150 with 17 falls, 0.02 45/150 with 1 fall, 0.03 47/150 with none. The clean expert
+# episodes, 34 of them in the bottle's reach; in the two traced (seeds 100002, 100007) a wrist or thumb
+# pressed 40-50 N on the knocked-over bottle until the robot tipped back over its heels. Measured on that policy (the first 150 test seeds, temporal ensemble
+# m=0.1): 0 (off) 34/150 with 17 falls, 0.02 45/150 with 1 fall, 0.03 47/150 with none; on all 500 test
+# seeds at 0.03, 170/500 with no falls against 144/500 with 40 off. The clean expert
 # (scripts/bench_expert.py --robot g1_standing --conditions nominal --episodes 50): 246/250 at 0.03, no
 # falls (cup 50, box 50, bottle 48, move_cup 50, move_box 48), against 247/250 off; the yield acts in 193
-# of its 250 episodes (mostly the left arm resting on the table while the centre of pressure sits near
-# the heels), so demonstrations collected with it differ from those collected without it. The measurements
+# of its 250 episodes (in the three checked, cup, box and bottle seeds 0-2: the left arm alone, resting on
+# the table, for 0-12 steps from step 26-29), so demonstrations collected with it differ from those collected without it. The measurements
 # above this one, and every dataset and policy before session 37, are without it (robot.arm_yield_margin=0).
 arm_yield_margin: 0.03
