@@ -15,6 +15,21 @@
 # validation L1 was 0.0227 at 5,000 updates, 0.0197 at 7,500 and 0.0189 at 10,000 (target error 2.41,
 # 2.38, 2.26 cm); the checkpoints every 1,500 updates say where this one stands. If the training runs
 # past 60 minutes, that is reported.
+# Measured (session 37, 2-core AMD EPYC): train 61.2 min (3,672 s, 6,000 updates, 8 s of set-up, nothing
+# else running), past issue 5's hour by 1.2 min: the rate fell over the run, 1.75, 1.67, 1.62 and 1.54
+# updates/s over the four blocks of 1,500 (1.64 overall), against the 2.0 planned. 891 train / 50
+# validation episodes. Validation L1 (over 100 steps) 0.0369, 0.0319, 0.0284, 0.0271 at 1,500, 3,000, 4,500,
+# 6,000 updates; target error 3.04, 2.59, 2.49, 2.45 cm (chunk 50: 2.26 at 10,000, 2.41 at 5,000). Temporal
+# ensemble m=0.1, nominal, wrong_object 0, fell 0, 385 calls per episode:
+#   the first 150: 65/150 (43.3%, CI 35.7-51.3%; cup 12, box 18, bottle 6, move cup 9, move box 20) against
+#     chunk 50's 78/150 (by seed: 18 won, 31 lost); 4.7 ms p50 per call
+#   the other 350: 144/350 (41.1%, CI 36.1-46.4%), 9.9 ms p50 (the CPU shared with a test run and make demo)
+#   all 500: 209/500 (41.8%, CI 37.6-46.2%; cup 41, box 62, bottle 15, move cup 38, move box 53) against
+#     chunk 50's 280/500: 14.2 points below (two-proportion z = 4.5). knocked_over 209 (chunk 50: 118),
+#     no_grasp 53 (76), stopped_short 14, dropped 13, timeout 2; touched 495, grasped 253 (308).
+# So chunks of 100 trained for the hour do worse than chunks of 50: the chunk length stops paying between
+# 50 and 100 on this budget. One seed, and 6,000 updates against 10,000, so the chunk and the shorter
+# schedule are not separated here.
 name: act_film_multi300_chunk100
 root: data/experiments/act_film_multi300_chunk100
 stages:
