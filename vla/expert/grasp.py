@@ -19,6 +19,7 @@ import mujoco
 import numpy as np
 
 from vla.errors import ConfigError
+from vla.sim.robots import subtree_mask
 
 
 class GraspState(StrEnum):
@@ -61,14 +62,11 @@ FINGER_GROUPS = ("thumb", "index", "middle", "palm")
 def hand_geom_groups(model: mujoco.MjModel, hand_root: str = "right_wrist_yaw_link") -> dict[int, str]:
     """Map each colliding geom of the hand (``hand_root`` and its descendants) to its finger group:
     ``thumb``, ``index``, ``middle`` (by body name) or ``palm`` (everything else on the hand)."""
-    root = model.body(hand_root).id
+    on_hand = subtree_mask(model, [hand_root])
     out: dict[int, str] = {}
     for g in range(model.ngeom):
         b = int(model.geom_bodyid[g])
-        p = b
-        while p > 0 and p != root:
-            p = int(model.body_parentid[p])
-        if p != root or not (model.geom_contype[g] or model.geom_conaffinity[g]):
+        if not on_hand[b] or not (model.geom_contype[g] or model.geom_conaffinity[g]):
             continue
         name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, b) or ""
         out[g] = next((f for f in FINGER_GROUPS[:3] if f in name), "palm")

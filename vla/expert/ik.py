@@ -40,6 +40,7 @@ from vla.sim.robots import (
     UPPER_BODY_JOINTS,
     WAIST_JOINTS,
     joint_index,
+    subtree_mask,
 )
 
 RIGHT_UPPER_ARM_BODY = "right_shoulder_yaw_link"
@@ -336,16 +337,10 @@ class DifferentialIK:
 def subtree_collision_geoms(model: mujoco.MjModel, body_names: Sequence[str], subtree: bool) -> list[int]:
     """Ids of the colliding geoms (contype or conaffinity set) on ``body_names`` (and their
     descendants when ``subtree``)."""
-    ids = [model.body(n).id for n in body_names]
-    bodies = set(ids)
     if subtree:
-        for b in range(model.nbody):
-            p = b
-            while p > 0:
-                if p in bodies:
-                    bodies.add(b)
-                    break
-                p = int(model.body_parentid[p])
+        bodies = set(np.flatnonzero(subtree_mask(model, body_names)).tolist())
+    else:
+        bodies = {model.body(n).id for n in body_names}
     return [
         g
         for g in range(model.ngeom)

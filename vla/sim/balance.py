@@ -45,7 +45,7 @@ The arm yield (``robot.arm_yield_margin``, m; off at 0) keeps the hands from pus
 reference cannot see a hand pressing on an object or the table: the legs hold their pose and the whole
 robot tips about its heels once the push's moment exceeds its weight's (a policy's wrist pressing 40-50 N
 on a knocked-over bottle for a second did that). Each tick the layer measures the centre of pressure of
-the feet (:meth:`WholeBodyBalance.centre_of_pressure`). While it lies within the margin of the support
+the feet (:meth:`WholeBodyBalance.contacts`). While it lies within the margin of the support
 polygon's edge, each arm (its 7 joints and its hand's 7) that touches anything but the robot loses its
 share of the command: its targets become the measured joints plus the gravity hold (``qfrc_bias / kp``)
 plus ``share * (commanded - that)``, where ``share`` falls from 1 to 0 over ``YIELD_SECONDS`` and rises
@@ -79,6 +79,7 @@ from vla.sim.robots import (
     WAIST_SLICE,
     RobotRig,
     joint_index,
+    subtree_mask,
 )
 
 FOOT_SITES = ("left_foot", "right_foot")
@@ -297,18 +298,10 @@ class WholeBodyBalance(RobotRig):
 
     def _setup_contacts(self, model) -> None:
         """Body masks for the contact checks: the robot's bodies, the feet, and each arm's."""
-        self._robot_body = np.zeros(model.nbody, dtype=bool)
+        self._robot_body = subtree_mask(model, [PELVIS_BODY])
         self._arm_of_body = np.full(model.nbody, -1)
-        roots = [model.body(n).id for n in ARM_ROOTS]
-        for b in range(model.nbody):
-            r = b
-            while r > 0:
-                if r in roots:
-                    self._arm_of_body[b] = roots.index(r)
-                if r == self.pelvis_body:
-                    self._robot_body[b] = True
-                    break
-                r = int(model.body_parentid[r])
+        for arm, root in enumerate(ARM_ROOTS):
+            self._arm_of_body[subtree_mask(model, [root])] = arm
         self._foot_body = np.zeros(model.nbody, dtype=bool)
         self._foot_body[[model.body(n).id for n in FOOT_BODIES]] = True
         self._arm_slots = [
@@ -341,10 +334,6 @@ class WholeBodyBalance(RobotRig):
                 touching[self._arm_of_body[b]] = True
         cop = moment / fz if fz > 1e-6 else self.support_centre[:2].copy()
         return cop, touching
-
-    def centre_of_pressure(self, data) -> np.ndarray:
-        """The measured centre of pressure of the feet (world x, y, m): :meth:`contacts`."""
-        return self.contacts(data)[0]
 
     def edge_distance(self, cop: np.ndarray) -> float:
         """How far (m) a point (world x, y) lies inside the support polygon (negative: outside)."""

@@ -101,6 +101,18 @@ class JointIndex:
     range: np.ndarray  # (n, 2)
 
 
+def subtree_mask(model, roots) -> np.ndarray:
+    """(nbody,) bool: True for the bodies named in ``roots`` and all their descendants."""
+    ids = {model.body(n).id for n in roots}
+    mask = np.zeros(model.nbody, dtype=bool)
+    for b in range(model.nbody):
+        p = b
+        while p > 0 and p not in ids:
+            p = int(model.body_parentid[p])
+        mask[b] = p in ids
+    return mask
+
+
 def joint_index(model, names: tuple[str, ...] = UPPER_BODY_JOINTS) -> JointIndex:
     """Index arrays for ``names`` (1-DOF joints, each with a position actuator of the same name)."""
     import mujoco
