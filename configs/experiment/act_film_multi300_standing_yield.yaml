@@ -16,6 +16,27 @@
 # with the yield, the temporal ensemble (m = 0.1), nominal, the first 150 test episodes (seeds
 # 100000..100149; the policy trained without the yield: 47/150) and then the other 350 (seeds
 # 100150..100499; 123/350). One training seed on each side.
+# Measured (session 38, 2-core AMD EPYC; a fresh-clone `make test` shared the CPU with the first collect, and a
+# one-episode probe with the first 2 minutes of training):
+#   collect 1,148 s and 664 s: the standing expert with the yield kept 407/500 and 408/500, 815 in all (without
+#   it: 818); it fell in 7 of the 1,000 episodes (bottle 3, move cup 3, move box 1) against 46 without it.
+#   convert 1,340 s (815 episodes, 253,780 frames). Train 62.4 min (3,742 s, 10,000 updates, 2.7 updates/s,
+#   176 samples/s; session 36's standing run on this machine took 53.6 min) + 108 s of set-up, 765 train / 50
+#   validation episodes; validation L1 0.0351, target error 2.68 cm (without the yield: 0.0325, 2.55 cm, on
+#   its own validation episodes), KL 3e-6. Through the balance layer with the yield, 3.95 and 4.07 ms p50 per
+#   call, 390-396 calls per episode:
+#   the first 150: 56/150 (37.3%, CI 30.0-45.3%; cup 16, box 15, bottle 2, move cup 15, move box 8) against
+#     47/150 for the policy trained without the yield (by seed 23 won, 14 lost) and the fixed pelvis's 78/150;
+#     fell 1
+#   the other 350: 140/350 (40.0%, CI 35.0-45.2%), fell 0
+#   all 500: 196/500 (39.2%, CI 35.0-43.5%; cup 40, box 41, bottle 12, move cup 59, move box 44), fell 1/500
+#     (0.2%). Against the policy trained without the yield, 170/500: by seed 80 won, 54 lost (McNemar chi2
+#     4.7). knocked_over 161, no_grasp 115, stopped_short 21, dropped 4, timeout 2; touched 492, grasped 188
+#     (fixed pelvis: 495, 308).
+# Against the fixed pelvis's 280/500 (56.0%): 16.8 points below (z = 5.3; by seed 62 won, 146 lost), where
+# issue 8 allows 15 (at least 205/500): the falls half holds (0.2%, at most 2% asked), the success half misses
+# by 9 episodes. The gap is in the pick tasks (cup 40 against 62, box 41 against 75, bottle 12 against 42);
+# the two move tasks are within 5 points (59 against 62, 44 against 39).
 name: act_film_multi300_standing_yield
 root: data/experiments/act_film_multi300_standing_yield
 stages:
