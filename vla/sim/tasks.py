@@ -29,7 +29,7 @@ import numpy as np
 from vla.errors import ConfigError
 from vla.sim import objects as obj
 from vla.sim.config import TaskConfig, group_names, load_group
-from vla.sim.robots import RIGHT_HAND_ROOT_BODY
+from vla.sim.robots import RIGHT_HAND_ROOT_BODY, subtree_mask
 
 ALL_TASKS = "all"
 EVENT_HEIGHT = 0.02
@@ -223,15 +223,7 @@ class TaskMonitor:
             ]
         )
         cat = np.full(model.ngeom, GEOM_OTHER, dtype=np.int64)
-        hand_root = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, RIGHT_HAND_ROOT_BODY)
-        hand_bodies = {hand_root}
-        for b in range(model.nbody):  # bodies are ordered parents first
-            if model.body_parentid[b] in hand_bodies:
-                hand_bodies.add(b)
-        self.hand_bodies = sorted(hand_bodies)
-        for g in range(model.ngeom):
-            if model.geom_bodyid[g] in hand_bodies:
-                cat[g] = GEOM_HAND
+        cat[subtree_mask(model, [RIGHT_HAND_ROOT_BODY])[model.geom_bodyid]] = GEOM_HAND
         table = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, obj.TABLE_BODY)
         cat[model.geom_bodyid == table] = GEOM_TABLE
         for i, b in enumerate(self.body):
