@@ -19,6 +19,22 @@
 # fresh init: 56/150) and then the other 350 (seeds 100150..100499; 140/350). One training seed. The training
 # compute is the two runs together (about 1.9 hours on this CPU), which issue 8 does not bound (issue 5's
 # 60-minute bound is for its own policy).
+# Measured (session 39, 2-core AMD EPYC, nothing else running during training):
+#   train 58.0 min (3,482 s, 10,000 updates, 2.87 updates/s, 185 samples/s) + 10 s of set-up; validation L1
+#   0.0311 and target error 2.38 cm at 10,000 (the fresh init: 0.0351, 2.68 cm on the same 50 episodes; at
+#   2,500 updates 0.0357, 2.65 cm, where the fresh init had 0.0438, 3.23 cm). Through the balance layer with
+#   the yield, 3.49 and 3.52 ms p50 per call, 351-354 calls per episode:
+#   the first 150: 96/150 (64.0%, CI 56.1-71.2%; cup 20, box 20, bottle 12, move cup 26, move box 18) against
+#     56/150 for the fresh init and the fixed pelvis's 78/150; fell 1
+#   the other 350: 225/350 (64.3%, CI 59.1-69.1%), fell 0
+#   all 500: 321/500 (64.2%, CI 59.9-68.3%; cup 74, box 74, bottle 41, move cup 86, move box 46), fell 1/500
+#     (0.2%). knocked_over 84, no_grasp 75, dropped 14, stopped_short 5; touched 493, grasped 324. Against
+#     the fresh init's 196/500: by seed 172 won, 47 lost (McNemar chi2 70.2).
+# Against the fixed pelvis's 280/500 (56.0%): 8.2 points above (by seed 96 won, 55 lost; McNemar chi2 10.6),
+# where issue 8 asks at most 15 below; falls 0.2% (at most 2% asked). Both halves of issue 8's policy target
+# hold. The standing policy has had the fixed pelvis's 10,000 updates and 941 demos before its own 10,000 on
+# the 815 standing demos, so being above the fixed pelvis says that start is worth more than the standing
+# dynamics cost; the fixed pelvis given the same extra 10,000 updates on its own data is not measured.
 name: act_film_multi300_standing_finetune
 root: data/experiments/act_film_multi300_standing_finetune
 stages:
