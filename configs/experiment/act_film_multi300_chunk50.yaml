@@ -32,6 +32,8 @@
 #     55, no_grasp 48; issue 5 asks 60% (part of this eval shared the CPU with a test run)
 #   nominal with the ensemble m = 0.01 (ACT's value; newest of 50 weighs exp(-0.49) = 0.61 of the oldest):
 #     72/150 (48.0%, CI 40.2-55.9%) against 78/150 with m = 0.1, within the CI
+# Planned in session 39 before they ran, to give the held-out paraphrases and randomized conditions issue 5's
+# 100 episodes per task: the same two evals on the other 350 test seeds (100150..100499).
 name: act_film_multi300_chunk50
 root: data/experiments/act_film_multi300_chunk50
 stages:
@@ -114,3 +116,25 @@ stages:
       executor: ensemble
       executor.m: 0.01
       out: ${root}/eval/nominal_ensemble0.01_150
+  - eval:  # session 39: the other 350 test seeds, held-out paraphrases
+      checkpoint: ${root}/act_film
+      task: all
+      instructions: heldout
+      episodes: 350
+      seed: 100150
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/heldout_paraphrases_ensemble0.1_350
+  - eval:  # session 39: the other 350 test seeds, randomized
+      checkpoint: ${root}/act_film
+      task: all
+      condition: randomized
+      episodes: 350
+      seed: 100150
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/randomized_ensemble0.1_350
