@@ -34,6 +34,13 @@
 #     72/150 (48.0%, CI 40.2-55.9%) against 78/150 with m = 0.1, within the CI
 # Planned in session 39 before they ran, to give the held-out paraphrases and randomized conditions issue 5's
 # 100 episodes per task: the same two evals on the other 350 test seeds (100150..100499).
+# Measured (session 39, nothing else running):
+#   held-out paraphrases, the other 350: 175/350 (50.0%, CI 44.8-55.2%), 3.77 ms p50; all 500: 245/500 (49.0%,
+#     CI 44.6-53.4%; cup 57, box 63, bottle 43, move cup 52, move box 30), wrong_object 0, against 280/500 on
+#     the training wording (by seed 31 won, 66 lost; McNemar chi2 11.9); issue 5 asks 50%: 5 episodes short
+#   randomized, the other 350: 102/350 (29.1%, CI 24.6-34.1%), 3.48 ms p50; all 500: 144/500 (28.8%, CI
+#     25.0-32.9%; cup 29, box 32, bottle 11, move cup 42, move box 30), knocked_over 180, no_grasp 151,
+#     wrong_object 4 (0.8%); issue 5 asks 60%
 name: act_film_multi300_chunk50
 root: data/experiments/act_film_multi300_chunk50
 stages:
