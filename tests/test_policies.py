@@ -58,11 +58,12 @@ TINY = dict(chunk_size=K, channels=[8, 16, 16], keypoints=8, hidden_dim=128, has
 CONFIGS = {
     "act": dict(name="act", latent_dim=8, n_vae_encoder_layers=1, **SMALL),
     "token": dict(name="token", **SMALL),
+    "token_factorized": dict(name="token", token_dim=16, **SMALL),
     "tiny": dict(name="tiny", **TINY),
     "tiny_tokens": dict(name="tiny", head="tokens", **TINY),
     "tiny_tokens_delta": dict(name="tiny", head="tokens", action_frame="delta", **TINY),
 }
-TOKEN_HEADS = ("token", "tiny_tokens", "tiny_tokens_delta")
+TOKEN_HEADS = ("token", "token_factorized", "tiny_tokens", "tiny_tokens_delta")
 FEATURES = PolicyFeatures(cameras=("head", "wrist"), image_size=(H, H))
 
 
@@ -304,6 +305,7 @@ def test_forward_shapes_and_predict_within_bounds(name, data):
 OVERFIT = [
     ("act", 200, 0.1, 0.03),
     ("token", 150, 0.5, 0.01),
+    ("token_factorized", 150, 0.5, 0.01),
     ("tiny", 200, 0.06, 0.02),
     ("tiny_tokens", 150, 0.5, 0.01),
     ("tiny_tokens_delta", 150, 0.5, 0.01),
@@ -619,9 +621,11 @@ def test_linear_cross_entropy_equals_linear_then_cross_entropy(bias, eps):
         loss.backward()
 
 
-def test_tiny_token_loss_is_the_cross_entropy_of_its_logits(data):
+@pytest.mark.parametrize("name", ["tiny_tokens", "token_factorized"])
+def test_factorized_token_loss_is_the_cross_entropy_of_its_logits(name, data):
     batch, norm = data
-    m = build("tiny_tokens", norm)
+    m = build(name, norm)
+    assert m.fused_token_loss  # factorized heads train through the fused loss by default
     params = list(m.parameters())
     out = m(batch)
     grads = torch.autograd.grad(out["loss"], params, allow_unused=True)
@@ -629,7 +633,8 @@ def test_tiny_token_loss_is_the_cross_entropy_of_its_logits(data):
     ref = m(batch)
     ref_grads = torch.autograd.grad(ref["loss"], params, allow_unused=True)
     target, valid = m.batch_targets(batch)
-    direct = token_loss(m._logits(m._features(batch)), target, valid, m.n_bins)
+    feats = m._features(batch) if name == "tiny_tokens" else m.core(m, batch)
+    direct = token_loss(m._logits(feats), target, valid, m.n_bins)
     for key in ("loss", "accuracy", "l1"):
         torch.testing.assert_close(out[key], ref[key], rtol=1e-5, atol=1e-6)
         torch.testing.assert_close(ref[key], direct[key])
@@ -884,13 +889,16 @@ def test_int8_keeps_the_token_policys_state_path_in_float(data):
     assert q.predict_chunk(batch).shape == (len(batch[TASK]), K, 31)
 
 
-def test_int8_keeps_the_tiny_token_bin_decoder_in_float(data):
-    """The tiny token head's shared bin decoder (``bins``) stays float32; its other Linears go int8."""
+@pytest.mark.parametrize("name", ["tiny_tokens", "token_factorized"])
+def test_int8_keeps_the_factorized_token_bin_decoder_in_float(name, data):
+    """A factorized token head's shared bin decoder (``bins``) stays float32; its code Linear goes int8."""
     batch, norm = data
-    m = build("tiny_tokens", norm).eval()
+    m = build(name, norm).eval()
     q = quantize_dynamic_int8(m)
     assert type(q.bins) is torch.nn.Linear and torch.equal(q.bins.weight, m.bins.weight)
-    assert "quantized" in type(q.code).__module__ and "quantized" in type(q.trunk[0]).__module__
+    assert "quantized" in type(q.code).__module__
+    first = q.trunk[0] if name == "tiny_tokens" else q.core.encoder.layers[1].ff.linear1
+    assert "quantized" in type(first).__module__
     assert q.predict_chunk(batch).shape == m.predict_chunk(batch).shape
 
 
@@ -987,6 +995,7 @@ def test_resnet18_backbone_builds_and_pretrained_offline_fails_cleanly(data, mon
         ({"name": "act", "backbone": "vit"}, "backbone"),
         ({"name": "act", "pretrained_backbone": True}, "pretrained_backbone"),
         ({"name": "token", "n_bins": 1}, "n_bins"),
+        ({"name": "token", "token_dim": -1}, "token_dim"),
         ({"name": "token", "action_norm": "zscore"}, "action_norm"),
         ({"name": "tiny", "head": "diffusion"}, "head"),
         ({"name": "tiny", "language": "gpt"}, "language"),

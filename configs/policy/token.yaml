@@ -26,3 +26,4 @@ camera_embedding: true
 film: false                # true: the instruction modulates every small_cnn conv stage (FiLM)
 n_bins: 256
 label_smoothing: 0.0
+token_dim: 0               # > 0: factorized head (31 codes per query, one shared code -> bins Linear; fused loss)

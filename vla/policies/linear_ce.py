@@ -1,7 +1,8 @@
 """Fused linear + cross-entropy for token heads whose last layer is one Linear shared by every token.
 
-The tiny policy's token head ends in ``Linear(token_dim, n_bins)`` applied to each of the k x 31 (chunk
-step, joint) codes of every sample: at batch 64 that is 19,840 rows of 256 logits (20 MB in float32).
+The tiny policy's token head (and the token policy's with ``token_dim > 0``) ends in ``Linear(token_dim,
+n_bins)`` applied to each of the k x 31 (chunk step, joint) codes of every sample: for the tiny policy at
+batch 64 that is 19,840 rows of 256 logits (20 MB in float32).
 Through ``nn.Linear`` and ``F.cross_entropy`` that tensor is streamed through memory by the bias copy, the
 matmul, ``log_softmax``, ``argmax`` (for the accuracy), ``nll_loss``'s zero-filled gradient and
 ``log_softmax``'s backward. :class:`LinearCrossEntropy` does the same arithmetic in fewer passes: the

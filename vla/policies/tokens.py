@@ -8,7 +8,8 @@ error is at most half a bin width, ``1 / n_bins`` in normalized units.
 from __future__ import annotations
 
 import torch
-from torch import Tensor
+import torch.nn.functional as F
+from torch import Tensor, nn
 
 
 def discretize(action_norm: Tensor, n_bins: int) -> Tensor:
@@ -20,6 +21,18 @@ def discretize(action_norm: Tensor, n_bins: int) -> Tensor:
 def undiscretize(tokens: Tensor, n_bins: int) -> Tensor:
     """int64 tokens -> normalized bin centres ``-1 + (t + 0.5) * 2 / n_bins`` (float32)."""
     return (tokens.float() + 0.5) * (2.0 / n_bins) - 1.0
+
+
+def factorized_codes(code: nn.Linear, slot_embed: Tensor, h: Tensor, token_dim: int) -> Tensor:
+    """The codes of a factorized token head: ``GELU(code(h) + slot_embed)``.
+
+    ``code(h)`` (..., n * token_dim) is cut into n codes of ``token_dim``; ``slot_embed`` (n, token_dim)
+    tells the n (chunk step, DOF) slots apart. Returns (..., n, token_dim): one shared
+    ``Linear(token_dim, n_bins)`` turns each into logits (:func:`~vla.policies.linear_ce.linear_cross_entropy`
+    fuses it with the loss). The tiny policy (one code Linear for all k x 31 slots) and the token policy
+    (per decoder query: 31 slots) share it.
+    """
+    return F.gelu(code(h).view(*h.shape[:-1], -1, token_dim) + slot_embed)
 
 
 LOG_PROB_FLOOR = -80.0

@@ -21,7 +21,6 @@ from collections.abc import Mapping
 from typing import Any
 
 import torch
-import torch.nn.functional as F
 from torch import Tensor, nn
 
 from vla.policies.act.model import masked_l1
@@ -40,7 +39,7 @@ from vla.policies.normalize import Normalization
 from vla.policies.target_aux import TargetAuxMixin
 from vla.policies.tiny.config import TinyConfig
 from vla.policies.token.model import linear_token_loss, token_loss
-from vla.policies.tokens import undiscretize
+from vla.policies.tokens import factorized_codes, undiscretize
 
 
 class TinyPolicy(TargetAuxMixin, TokenHeadMixin, VLAPolicy):
@@ -132,9 +131,8 @@ class TinyPolicy(TargetAuxMixin, TokenHeadMixin, VLAPolicy):
 
     def _codes(self, h: Tensor) -> Tensor:
         """(B, k, action_dim, token_dim): the per-(step, DOF) codes that the shared ``bins`` Linear reads."""
-        b = h.shape[0]
-        code = self.code(h).view(b, -1, self.config.token_dim) + self.slot_embed
-        return F.gelu(code).view(b, self.chunk_size, self.action_dim, self.config.token_dim)
+        codes = factorized_codes(self.code, self.slot_embed, h, self.config.token_dim)
+        return codes.view(h.shape[0], self.chunk_size, self.action_dim, self.config.token_dim)
 
     def _logits(self, h: Tensor) -> Tensor:
         return self.bins(self._codes(h))

@@ -2,9 +2,11 @@
 
 Each DOF of the normalized action ([-1, 1]) is discretized into ``n_bins`` (256) equal bins. The decoder's
 k query features (B, k, D) feed one linear layer to k x 31 x 256 logits: one categorical distribution per
-chunk step and DOF, all predicted in parallel. Loss: cross-entropy on unpadded steps (+ the auxiliary
-target loss with ``aux_target_weight``, :mod:`vla.policies.target_aux`). Actions are the bin centres of
-argmax tokens (``predict_chunk``) or of tokens sampled with a temperature (``sample``).
+chunk step and DOF, all predicted in parallel. With ``token_dim > 0`` the head is factorized instead: 31
+codes per query and one Linear(token_dim, 256) shared by every token (:func:`~vla.policies.tokens.
+factorized_codes`), trained through the fused Linear + cross-entropy. Loss: cross-entropy on unpadded steps
+(+ the auxiliary target loss with ``aux_target_weight``, :mod:`vla.policies.target_aux`). Actions are the
+bin centres of argmax tokens (``predict_chunk``) or of tokens sampled with a temperature (``sample``).
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from vla.policies.linear_ce import linear_cross_entropy
 from vla.policies.normalize import Normalization
 from vla.policies.target_aux import TargetAuxMixin
 from vla.policies.token.config import TokenConfig
-from vla.policies.tokens import discretize, undiscretize
+from vla.policies.tokens import discretize, factorized_codes, undiscretize
 
 
 def token_loss(
@@ -86,14 +88,28 @@ class TokenPolicy(TargetAuxMixin, TokenHeadMixin, VLAPolicy):
         self.config: TokenConfig = config
         self.n_bins = config.n_bins
         self.core = ObservationTransformer(config, features, n_extra_tokens=0)
-        self.head = nn.Linear(config.dim_model, features.action_dim * config.n_bins)
-        nn.init.normal_(self.head.weight, std=0.01)
-        nn.init.zeros_(self.head.bias)
+        self.token_dim = config.token_dim
+        self.fused_token_loss = self.token_dim > 0
+        """Training loss through :func:`linear_token_loss` (factorized head only; the same values as
+        :func:`token_loss` on the logits)."""
+        if self.token_dim > 0:
+            self.code = nn.Linear(config.dim_model, features.action_dim * self.token_dim)
+            self.slot_embed = nn.Parameter(torch.randn(features.action_dim, self.token_dim) * 0.1)
+            self.bins = nn.Linear(self.token_dim, config.n_bins)
+        else:
+            self.head = nn.Linear(config.dim_model, features.action_dim * config.n_bins)
+            nn.init.normal_(self.head.weight, std=0.01)
+            nn.init.zeros_(self.head.bias)
         # int8 stays off the state projection and the first encoder layer's attention, the Linears whose
         # per-call (per-tensor) activation scales lose the joint state: on 148 closed-loop observations of
         # the 6000-update pick_red_cup checkpoint, all-int8 moved 2.9% of the argmax tokens, these 4 of 32
         # Linears in float32 0.9% (the state projection alone 2.0%, the output head alone 2.7%)
-        float_names = ("core.state_proj", *(f"core.encoder.layers.0.self_attn.{n}" for n in ATTN_PROJ))
+        # (and, as in the tiny policy, off the factorized head's shared bin decoder)
+        float_names = (
+            "core.state_proj",
+            *(f"core.encoder.layers.0.self_attn.{n}" for n in ATTN_PROJ),
+            "bins",
+        )
         names = {n for n, _ in self.named_modules()}
         self.int8_float_modules = tuple(n for n in float_names if n in names)
         # built last, so that every other weight starts as it does without the auxiliary loss
@@ -106,7 +122,13 @@ class TokenPolicy(TargetAuxMixin, TokenHeadMixin, VLAPolicy):
     def backbone_parameters(self) -> list[nn.Parameter]:
         return list(self.core.vision.backbones.parameters())
 
+    def _codes(self, feats: Tensor) -> Tensor:
+        """(B, k, action_dim, token_dim): the factorized head's codes that the shared ``bins`` reads."""
+        return factorized_codes(self.code, self.slot_embed, feats, self.token_dim)
+
     def _logits(self, feats: Tensor) -> Tensor:
+        if self.token_dim > 0:
+            return self.bins(self._codes(feats))
         b, k, _ = feats.shape
         return self.head(feats).view(b, k, self.action_dim, self.n_bins)
 
@@ -117,7 +139,11 @@ class TokenPolicy(TargetAuxMixin, TokenHeadMixin, VLAPolicy):
     def forward(self, batch: Mapping[str, Any]) -> dict[str, Tensor]:
         target, valid = self.batch_targets(batch)
         feats, vision, lang = self.core(self, batch, with_inputs=True)
-        out = token_loss(self._logits(feats), target, valid, self.n_bins, self.config.label_smoothing)
+        ls = self.config.label_smoothing
+        if self.fused_token_loss:
+            out = linear_token_loss(self._codes(feats), self.bins, target, valid, self.n_bins, ls)
+        else:
+            out = token_loss(self._logits(feats), target, valid, self.n_bins, ls)
         if self.aux_target_weight > 0:
             self._add_target_loss(out, target_features(self, vision, lang), batch)
         return out
