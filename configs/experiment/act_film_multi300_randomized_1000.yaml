@@ -1,0 +1,92 @@
+# @package _global_
+# Issue 5: more randomized scenes. act_film_multi300_randomized_mix's 468 demos from randomized scenes, beside
+# the 941 nominal ones, raised every condition: nominal 280 -> 313/500, randomized 144 -> 232/500, held-out
+# paraphrases 245 -> 306/500. Issue 5 asks 80% nominal and 60% randomized. This run doubles the randomized
+# demos: 500 more DART demos under `condition=randomized` on seeds 1500..1999 (disjoint from 0..1499 and the
+# test seeds from 100000), trained on beside both earlier sets (`dataset=[...]`, one normalization over all
+# three). All else as randomized_mix: k = 50, seed 0, 10,000 updates of batch 64 (about 1.15 epochs of the
+# larger set), the ensemble m = 0.1, the same three evals on the 500 test seeds.
+#   vla pipeline experiment=tiny_aux_multi300 'only=[collect,convert]'               (nominal dataset)
+#   vla pipeline experiment=act_film_multi300_randomized_mix 'only=[collect,convert]' (first randomized set)
+#   vla pipeline experiment=act_film_multi300_randomized_1000
+# Planned in session 41 before it ran; session 41 ran its collect and convert stages only.
+name: act_film_multi300_randomized_1000
+root: data/experiments/act_film_multi300_randomized_1000
+stages:
+  - collect:
+      task: all
+      condition: randomized
+      episodes: 500
+      seed: 1500
+      workers: 2
+      sim.image_size: 64
+      noise.std: 0.05
+      noise.tau: 0.3
+      noise.episodes_fraction: 0.75
+      out: ${root}/episodes_r
+  - convert:
+      raw:
+        - ${root}/episodes_r
+      out: ${root}/lerobot
+      repo_id: local/act_film_multi300_randomized_1000
+      seed: 0
+  - train:
+      policy: act
+      chunk_size: 50
+      policy.language: minilm
+      policy.aux_target_weight: 1.0
+      policy.film: true
+      policy.small_cnn_channels: [16, 32, 64, 64]
+      policy.dim_model: 128
+      policy.n_heads: 4
+      policy.dim_feedforward: 512
+      policy.n_encoder_layers: 2
+      policy.n_decoder_layers: 1
+      policy.n_vae_encoder_layers: 2
+      dataset:
+        - data/experiments/tiny_aux_multi300/lerobot
+        - data/experiments/act_film_multi300_randomized_mix/lerobot
+        - ${root}/lerobot
+      out: ${root}/act_film
+      steps: 10000
+      batch_size: 64
+      val_episodes: 50
+      val_every: 2500
+      save_every: 2500
+      threads: 2
+      seed: 0
+  - eval:
+      checkpoint: ${root}/act_film
+      task: all
+      condition: nominal
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: true
+      video_episodes: 1
+      out: ${root}/eval/nominal_ensemble0.1
+  - eval:
+      checkpoint: ${root}/act_film
+      task: all
+      condition: randomized
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/randomized_ensemble0.1
+  - eval:
+      checkpoint: ${root}/act_film
+      task: all
+      instructions: heldout
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/heldout_paraphrases_ensemble0.1
