@@ -12,6 +12,15 @@
 #   vla pipeline experiment=act_film_multi300_randomized_mix 'only=[collect,convert]' (randomized dataset)
 #   vla pipeline experiment=token_film_multi300_randomized_mix
 # Planned in session 41 before it ran.
+# Measured (session 41, 2-core AMD EPYC, nothing else running): train 56.4 min in all (the stage's 3,382 s;
+# 6,500 updates at 0.51 s each, 1,359 training episodes, 412,178 frames, 1.09M parameters); validation CE
+# 1.070, argmax-bin L1 0.0278 (the ACT's L1 0.0221 at 10,000 updates), target error 3.25 cm. Greedy tokens,
+# the ensemble m=0.1, the 500 test seeds from 100000, 100 per task; 5.48 ms p50 and 8.31 ms p95 per call,
+# 364 calls per episode:
+#   nominal: 297/500 (59.4%, CI 55.0-63.6%; cup 80, box 73, bottle 15, move cup 81, move box 48) against the
+#     best token policy before, tiny tokens' 59/500, and the continuous ACT's 313/500 on the same demos (it
+#     won 66 seeds, lost 82; McNemar chi2 1.5, not separated); knocked_over 130 (the bottle 81), no_grasp 50,
+#     stopped_short 20, dropped 3, wrong_object 0; issue 5 asks 60% (300/500): 3 episodes short
 name: token_film_multi300_randomized_mix
 root: data/experiments/token_film_multi300_randomized_mix
 stages:
