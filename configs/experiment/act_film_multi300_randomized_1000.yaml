@@ -10,6 +10,9 @@
 #   vla pipeline experiment=act_film_multi300_randomized_mix 'only=[collect,convert]' (first randomized set)
 #   vla pipeline experiment=act_film_multi300_randomized_1000
 # Planned in session 41 before it ran; session 41 ran its collect and convert stages only.
+# Measured (session 41, collect and convert only; the collect shared the CPU with short benchmarks): the
+# expert kept 469 of 500 under the randomized condition and the DART noise (cup 99, box 97, bottle 77, move
+# cup 99, move box 97); collect 794 s, convert 914 s (142,206 frames). Train and evals not run yet.
 name: act_film_multi300_randomized_1000
 root: data/experiments/act_film_multi300_randomized_1000
 stages:

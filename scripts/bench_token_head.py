@@ -1,0 +1,137 @@
+"""One training update of the chunk-50 transformer policies side by side: the token policy with its dense
+head (``policy.token_dim=0``), with the factorized head (``token_dim=32``, the fused Linear +
+cross-entropy) and, for reference, the continuous ACT.
+
+    .venv/bin/python scripts/bench_token_head.py --threads 2              # 3 rounds of 10 updates each
+    .venv/bin/python scripts/bench_token_head.py --threads 2 --json out.json
+
+The policies are ``act_film_multi300_randomized_mix``'s and ``token_film_multi300_randomized_mix``'s
+(k = 50, dim_model 128, 2 + 1 layers, FiLM on the [16, 32, 64, 64] small CNN, the auxiliary target loss,
+frozen MiniLM when installed, else the hashed encoder), at batch 64 with two 64 x 64 cameras and random
+uint8 images. An update is forward, backward and an AdamW step, as ``vla train`` runs it (without the data
+loading, which is the same for all three). Rounds alternate the policies, so that a changing machine load
+hits each; the ratios are of the medians over rounds.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _benchenv import (  # noqa: E402
+    frozen_language,
+    machine,
+    setup,
+    synthetic_normalization,
+    synthetic_update_batch,
+    usage_error,
+)
+
+setup()
+
+import torch  # noqa: E402
+from rich.console import Console  # noqa: E402
+from rich.table import Table  # noqa: E402
+
+from vla.policies.base import PolicyFeatures  # noqa: E402
+from vla.policies.factory import make_policy  # noqa: E402
+
+RECIPE = dict(
+    chunk_size=50,
+    aux_target_weight=1.0,
+    film=True,
+    small_cnn_channels=[16, 32, 64, 64],
+    dim_model=128,
+    n_heads=4,
+    dim_feedforward=512,
+    n_encoder_layers=2,
+    n_decoder_layers=1,
+)
+"""The chunk-50 CPU recipe shared by the three policies (``configs/experiment/*_randomized_mix.yaml``)."""
+
+POLICIES = {
+    "token, dense head": dict(name="token", token_dim=0),
+    "token, factorized head (token_dim=32)": dict(name="token", token_dim=32),
+    "act (continuous)": dict(name="act", n_vae_encoder_layers=2),
+}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--threads", type=int, default=2, help="torch intra-op threads")
+    ap.add_argument("--rounds", type=int, default=3, help="rounds per policy (alternating)")
+    ap.add_argument("--updates", type=int, default=10, help="timed updates per round")
+    ap.add_argument("--batch-size", type=int, default=64)
+    ap.add_argument("--json", type=Path, help="write the results here")
+    args = ap.parse_args()
+    if min(args.threads, args.rounds, args.updates, args.batch_size) < 1:
+        usage_error("--threads, --rounds, --updates and --batch-size must be >= 1")
+    torch.set_num_threads(args.threads)
+    torch.set_flush_denormal(True)
+    lang = frozen_language()
+    features = PolicyFeatures(cameras=("head", "wrist"), image_size=(64, 64))
+    batch = synthetic_update_batch(args.batch_size, RECIPE["chunk_size"])
+    runs = {}
+    for label, cfg in POLICIES.items():
+        torch.manual_seed(0)
+        policy = make_policy(dict(RECIPE, language=lang, **cfg), synthetic_normalization(), features)
+        policy.train()
+        runs[label] = (policy, torch.optim.AdamW(policy.parameters(), lr=3e-4))
+
+    def update(policy, opt) -> None:
+        out = policy(batch)
+        opt.zero_grad(set_to_none=True)
+        out["loss"].backward()
+        opt.step()
+
+    ms: dict[str, list[float]] = {label: [] for label in runs}
+    for _ in range(args.rounds):
+        for label, (policy, opt) in runs.items():
+            for _ in range(2):  # warm-up: the allocator and oneDNN's primitive caches
+                update(policy, opt)
+            t0 = time.perf_counter()
+            for _ in range(args.updates):
+                update(policy, opt)
+            ms[label].append((time.perf_counter() - t0) / args.updates * 1e3)
+    med = {label: statistics.median(v) for label, v in ms.items()}
+    dense, factorized, act = (med[label] for label in POLICIES)
+    result = {
+        "machine": machine(),
+        "recipe": dict(RECIPE, language=lang),
+        "policies": POLICIES,
+        "batch_size": args.batch_size,
+        "threads": args.threads,
+        "ms_per_update": ms,
+        "median_ms": med,
+        "params": {label: sum(p.numel() for p in runs[label][0].parameters()) for label in runs},
+        "speedup_factorized_over_dense": dense / factorized,
+        "factorized_over_act": factorized / act,
+    }
+    table = Table(title=f"one update at k = 50 (batch {args.batch_size}, {args.threads} thread(s), {lang})")
+    for col in ("policy", "params", "ms per update (median)", "rounds", "updates/s"):
+        table.add_column(col)
+    for label, v in ms.items():
+        table.add_row(
+            label,
+            f"{result['params'][label]:,}",
+            f"{med[label]:.0f}",
+            " ".join(f"{x:.0f}" for x in v),
+            f"{1e3 / med[label]:.2f}",
+        )
+    Console().print(table)
+    print(
+        f"factorized / dense speed: {result['speedup_factorized_over_dense']:.2f}x; "
+        f"factorized update / ACT update: {result['factorized_over_act']:.2f}x"
+    )
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(result, indent=2))
+
+
+if __name__ == "__main__":
+    main()
