@@ -438,7 +438,7 @@ def test_aux_language_lets_one_policy_locate_the_object_the_instruction_names(da
 
 
 # --------------------------------------------------------------------------- checkpoints
-@pytest.mark.parametrize("name", ["act", "tiny_tokens", "tiny_tokens_delta"])
+@pytest.mark.parametrize("name", ["act", "token_factorized", "tiny_tokens", "tiny_tokens_delta"])
 def test_checkpoint_round_trip_identical_predictions(tmp_path: Path, name, data, monkeypatch):
     batch, norm = data
     m = build(name, norm)
