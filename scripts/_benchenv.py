@@ -156,3 +156,25 @@ def synthetic_normalization():
 
     ones = np.ones(31, np.float32)
     return Normalization(0 * ones, ones, -2 * ones, 2 * ones, target_mean=np.zeros(2), target_std=np.ones(2))
+
+
+def update_bench_args(description: str, threads: int, rounds: int, updates: int, per: str):
+    """The update benchmarks' command line: ``--threads`` (torch intra-op threads, set here, with denormals
+    flushed), ``--rounds`` (per ``per``, alternating), ``--updates`` (timed per round), ``--batch-size`` and
+    ``--json``; a value below 1 is a usage error (exit 2). Returns the parsed arguments."""
+    import argparse
+
+    import torch
+
+    ap = argparse.ArgumentParser(description=description)
+    ap.add_argument("--threads", type=int, default=threads, help="torch intra-op threads")
+    ap.add_argument("--rounds", type=int, default=rounds, help=f"rounds per {per} (alternating)")
+    ap.add_argument("--updates", type=int, default=updates, help="timed updates per round")
+    ap.add_argument("--batch-size", type=int, default=64)
+    ap.add_argument("--json", type=Path, help="write the results here")
+    args = ap.parse_args()
+    if min(args.threads, args.rounds, args.updates, args.batch_size) < 1:
+        usage_error("--threads, --rounds, --updates and --batch-size must be >= 1")
+    torch.set_num_threads(args.threads)
+    torch.set_flush_denormal(True)
+    return args

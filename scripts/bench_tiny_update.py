@@ -16,7 +16,6 @@ checks them once more on its batch before timing.
 
 from __future__ import annotations
 
-import argparse
 import json
 import statistics
 import sys
@@ -30,7 +29,7 @@ from _benchenv import (  # noqa: E402
     setup,
     synthetic_normalization,
     synthetic_update_batch,
-    usage_error,
+    update_bench_args,
 )
 
 setup()
@@ -44,17 +43,7 @@ from vla.policies.factory import make_policy  # noqa: E402
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--threads", type=int, default=1, help="torch intra-op threads")
-    ap.add_argument("--rounds", type=int, default=4, help="rounds per loss (alternating)")
-    ap.add_argument("--updates", type=int, default=20, help="timed updates per round")
-    ap.add_argument("--batch-size", type=int, default=64)
-    ap.add_argument("--json", type=Path, help="write the results here")
-    args = ap.parse_args()
-    if min(args.threads, args.rounds, args.updates, args.batch_size) < 1:
-        usage_error("--threads, --rounds, --updates and --batch-size must be >= 1")
-    torch.set_num_threads(args.threads)
-    torch.set_flush_denormal(True)
+    args = update_bench_args(__doc__.split("\n\n")[0], threads=1, rounds=4, updates=20, per="loss")
     torch.manual_seed(0)
     lang = frozen_language()
     cfg = dict(name="tiny", head="tokens", language=lang, aux_target_weight=1.0, film=True)

@@ -15,7 +15,6 @@ hits each; the ratios are of the medians over rounds.
 
 from __future__ import annotations
 
-import argparse
 import json
 import statistics
 import sys
@@ -29,7 +28,7 @@ from _benchenv import (  # noqa: E402
     setup,
     synthetic_normalization,
     synthetic_update_batch,
-    usage_error,
+    update_bench_args,
 )
 
 setup()
@@ -62,17 +61,7 @@ POLICIES = {
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--threads", type=int, default=2, help="torch intra-op threads")
-    ap.add_argument("--rounds", type=int, default=3, help="rounds per policy (alternating)")
-    ap.add_argument("--updates", type=int, default=10, help="timed updates per round")
-    ap.add_argument("--batch-size", type=int, default=64)
-    ap.add_argument("--json", type=Path, help="write the results here")
-    args = ap.parse_args()
-    if min(args.threads, args.rounds, args.updates, args.batch_size) < 1:
-        usage_error("--threads, --rounds, --updates and --batch-size must be >= 1")
-    torch.set_num_threads(args.threads)
-    torch.set_flush_denormal(True)
+    args = update_bench_args(__doc__.split("\n\n")[0], threads=2, rounds=3, updates=10, per="policy")
     lang = frozen_language()
     features = PolicyFeatures(cameras=("head", "wrist"), image_size=(64, 64))
     batch = synthetic_update_batch(args.batch_size, RECIPE["chunk_size"])
