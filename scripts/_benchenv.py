@@ -178,3 +178,27 @@ def update_bench_args(description: str, threads: int, rounds: int, updates: int,
     torch.set_num_threads(args.threads)
     torch.set_flush_denormal(True)
     return args
+
+
+def train_update(policy, opt, batch: dict) -> None:
+    """One training update as ``vla train`` runs it: forward (the loss), backward and an optimizer step."""
+    out = policy(batch)
+    opt.zero_grad(set_to_none=True)
+    out["loss"].backward()
+    opt.step()
+
+
+def alternating_ms(cases: dict[str, Callable[[], None]], rounds: int, calls: int, warmup: int) -> dict:
+    """Per case, the mean milliseconds of one call in each of ``rounds`` rounds of ``calls`` calls, after
+    ``warmup`` untimed calls (the allocator and oneDNN's primitive caches). Rounds alternate the cases, so
+    that a changing machine load hits each. Returns {case: [ms per call, one per round]}."""
+    ms: dict[str, list[float]] = {name: [] for name in cases}
+    for _ in range(rounds):
+        for name, call in cases.items():
+            for _ in range(warmup):
+                call()
+            t0 = time.perf_counter()
+            for _ in range(calls):
+                call()
+            ms[name].append((time.perf_counter() - t0) / calls * 1e3)
+    return ms

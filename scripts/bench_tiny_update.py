@@ -16,19 +16,19 @@ checks them once more on its batch before timing.
 
 from __future__ import annotations
 
-import json
 import statistics
 import sys
-import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _benchenv import (  # noqa: E402
+    alternating_ms,
     frozen_language,
     machine,
     setup,
     synthetic_normalization,
     synthetic_update_batch,
+    train_update,
     update_bench_args,
 )
 
@@ -38,6 +38,7 @@ import torch  # noqa: E402
 from rich.console import Console  # noqa: E402
 from rich.table import Table  # noqa: E402
 
+from vla.data.atomic import atomic_write_json  # noqa: E402
 from vla.policies.base import PolicyFeatures  # noqa: E402
 from vla.policies.factory import make_policy  # noqa: E402
 
@@ -60,22 +61,15 @@ def main() -> None:
     if abs(losses[True] - losses[False]) > 1e-4 * abs(losses[False]):
         raise SystemExit(f"error: the two losses differ: {losses[True]} (fused) against {losses[False]}")
 
-    def update() -> None:
-        out = policy(batch)
-        opt.zero_grad(set_to_none=True)
-        out["loss"].backward()
-        opt.step()
+    def case(fused: bool):
+        def call() -> None:
+            policy.fused_token_loss = fused
+            train_update(policy, opt, batch)
 
-    ms: dict[str, list[float]] = {"fused": [], "unfused": []}
-    for _ in range(args.rounds):
-        for name in ms:
-            policy.fused_token_loss = name == "fused"
-            for _ in range(3):  # warm-up: the allocator and oneDNN's primitive caches
-                update()
-            t0 = time.perf_counter()
-            for _ in range(args.updates):
-                update()
-            ms[name].append((time.perf_counter() - t0) / args.updates * 1e3)
+        return call
+
+    cases = {"fused": case(True), "unfused": case(False)}
+    ms = alternating_ms(cases, args.rounds, args.updates, warmup=3)
     med = {name: statistics.median(v) for name, v in ms.items()}
     result = {
         "machine": machine(),
@@ -95,8 +89,7 @@ def main() -> None:
     Console().print(table)
     print(f"fused / unfused speed: {result['speedup_fused_over_unfused']:.2f}x")
     if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(result, indent=2))
+        atomic_write_json(args.json, result)
 
 
 if __name__ == "__main__":

@@ -15,19 +15,20 @@ hits each; the ratios are of the medians over rounds.
 
 from __future__ import annotations
 
-import json
+import functools
 import statistics
 import sys
-import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _benchenv import (  # noqa: E402
+    alternating_ms,
     frozen_language,
     machine,
     setup,
     synthetic_normalization,
     synthetic_update_batch,
+    train_update,
     update_bench_args,
 )
 
@@ -37,6 +38,7 @@ import torch  # noqa: E402
 from rich.console import Console  # noqa: E402
 from rich.table import Table  # noqa: E402
 
+from vla.data.atomic import atomic_write_json  # noqa: E402
 from vla.policies.base import PolicyFeatures  # noqa: E402
 from vla.policies.factory import make_policy  # noqa: E402
 
@@ -72,21 +74,10 @@ def main() -> None:
         policy.train()
         runs[label] = (policy, torch.optim.AdamW(policy.parameters(), lr=3e-4))
 
-    def update(policy, opt) -> None:
-        out = policy(batch)
-        opt.zero_grad(set_to_none=True)
-        out["loss"].backward()
-        opt.step()
-
-    ms: dict[str, list[float]] = {label: [] for label in runs}
-    for _ in range(args.rounds):
-        for label, (policy, opt) in runs.items():
-            for _ in range(2):  # warm-up: the allocator and oneDNN's primitive caches
-                update(policy, opt)
-            t0 = time.perf_counter()
-            for _ in range(args.updates):
-                update(policy, opt)
-            ms[label].append((time.perf_counter() - t0) / args.updates * 1e3)
+    cases = {
+        label: functools.partial(train_update, policy, opt, batch) for label, (policy, opt) in runs.items()
+    }
+    ms = alternating_ms(cases, args.rounds, args.updates, warmup=2)
     med = {label: statistics.median(v) for label, v in ms.items()}
     dense, factorized, act = (med[label] for label in POLICIES)
     result = {
@@ -118,8 +109,7 @@ def main() -> None:
         f"factorized update / ACT update: {result['factorized_over_act']:.2f}x"
     )
     if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(result, indent=2))
+        atomic_write_json(args.json, result)
 
 
 if __name__ == "__main__":
