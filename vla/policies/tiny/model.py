@@ -38,7 +38,7 @@ from vla.policies.encoders.vision import (
 from vla.policies.normalize import Normalization
 from vla.policies.target_aux import TargetAuxMixin
 from vla.policies.tiny.config import TinyConfig
-from vla.policies.token.model import linear_token_loss, token_loss
+from vla.policies.token.model import head_token_loss
 from vla.policies.tokens import factorized_codes, undiscretize
 
 
@@ -147,11 +147,7 @@ class TinyPolicy(TargetAuxMixin, TokenHeadMixin, VLAPolicy):
         target, valid = self.batch_targets(batch)
         h, kp, lang = self._encode(batch)
         if self.has_token_head:
-            ls = self.config.label_smoothing
-            if self.fused_token_loss:
-                out = linear_token_loss(self._codes(h), self.bins, target, valid, self.n_bins, ls)
-            else:
-                out = token_loss(self._logits(h), target, valid, self.n_bins, ls)
+            out = head_token_loss(self, h, target, valid)
         else:
             pred = self.out(h).view(-1, self.chunk_size, self.action_dim)
             l1 = masked_l1(pred, target, valid)

@@ -62,6 +62,17 @@ def linear_token_loss(
     return _token_terms(ce.view(b, k, a), pred.view(b, k, a), target, target_norm, valid, n_bins)
 
 
+def head_token_loss(policy: Any, feats: Tensor, target_norm: Tensor, valid: Tensor) -> dict[str, Tensor]:
+    """The token loss of a token policy's head features ``feats``, with its ``label_smoothing``: with
+    ``policy.fused_token_loss``, :func:`linear_token_loss` of ``policy._codes(feats)`` through its shared
+    ``bins`` Linear (a factorized head), else :func:`token_loss` of ``policy._logits(feats)``; the same
+    values either way. Serves the token and tiny policies."""
+    ls = policy.config.label_smoothing
+    if policy.fused_token_loss:
+        return linear_token_loss(policy._codes(feats), policy.bins, target_norm, valid, policy.n_bins, ls)
+    return token_loss(policy._logits(feats), target_norm, valid, policy.n_bins, ls)
+
+
 def _token_terms(
     ce: Tensor, pred: Tensor, target: Tensor, target_norm: Tensor, valid: Tensor, n_bins: int
 ) -> dict[str, Tensor]:
@@ -139,11 +150,7 @@ class TokenPolicy(TargetAuxMixin, TokenHeadMixin, VLAPolicy):
     def forward(self, batch: Mapping[str, Any]) -> dict[str, Tensor]:
         target, valid = self.batch_targets(batch)
         feats, vision, lang = self.core(self, batch, with_inputs=True)
-        ls = self.config.label_smoothing
-        if self.fused_token_loss:
-            out = linear_token_loss(self._codes(feats), self.bins, target, valid, self.n_bins, ls)
-        else:
-            out = token_loss(self._logits(feats), target, valid, self.n_bins, ls)
+        out = head_token_loss(self, feats, target, valid)
         if self.aux_target_weight > 0:
             self._add_target_loss(out, target_features(self, vision, lang), batch)
         return out
