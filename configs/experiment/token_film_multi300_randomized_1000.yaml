@@ -12,6 +12,16 @@
 #   vla pipeline experiment=act_film_multi300_randomized_1000 'only=[collect,convert]' (second randomized set)
 #   vla pipeline experiment=token_film_multi300_randomized_1000
 # Planned in session 42 before it ran.
+# Measured (session 42, 2-core AMD EPYC, nothing else running): train 44.5 min in all (the stage's 2,668 s;
+# 6,500 updates at 0.41 s each, 1,828 training episodes, 554,848 frames, 1.09M parameters); validation CE
+# 1.096, argmax-bin L1 0.0307, target error 3.51 cm (50 validation episodes of the larger set, so not the
+# same episodes as randomized_mix's). Greedy tokens, the ensemble m=0.1, the 500 test seeds from 100000, 100
+# per task; 5.20 ms p50 and 7.35 ms p95 per call, 367 calls per episode:
+#   nominal: 308/500 (61.6%, CI 57.3-65.8%; cup 73, box 77, bottle 17, move cup 84, move box 57) against
+#     297/500 on two datasets (by seed it won 63, lost 52; McNemar chi2 0.9, not separated) and the
+#     continuous ACT's 313/500 on two datasets (won 75, lost 80; chi2 0.1); knocked_over 112 (the bottle 73),
+#     no_grasp 44, stopped_short 32, dropped 4, wrong_object 0; issue 5's 60% (300/500) is reached on the
+#     point estimate, with the CI's lower end at 57.3%
 name: token_film_multi300_randomized_1000
 root: data/experiments/token_film_multi300_randomized_1000
 stages:
