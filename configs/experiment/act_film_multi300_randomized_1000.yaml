@@ -4,8 +4,11 @@
 # paraphrases 245 -> 306/500. Issue 5 asks 80% nominal and 60% randomized. This run doubles the randomized
 # demos: 500 more DART demos under `condition=randomized` on seeds 1500..1999 (disjoint from 0..1499 and the
 # test seeds from 100000), trained on beside both earlier sets (`dataset=[...]`, one normalization over all
-# three). All else as randomized_mix: k = 50, seed 0, 10,000 updates of batch 64 (about 1.15 epochs of the
-# larger set), the ensemble m = 0.1, the same three evals on the 500 test seeds.
+# three). All else as randomized_mix: k = 50, seed 0, batch 64, the ensemble m = 0.1, the same three evals on
+# the 500 test seeds. The plan gave 10,000 updates (about 1.15 epochs of the larger set); session 42 started
+# them, and on the three datasets an update took 0.42 s (0.32 s for randomized_mix on two), about 70 minutes
+# in all, so it stopped that run at update 720, before any validation or eval, and planned 7,500 updates
+# (about 53 minutes) to stay within issue 5's 60 minutes.
 #   vla pipeline experiment=tiny_aux_multi300 'only=[collect,convert]'               (nominal dataset)
 #   vla pipeline experiment=act_film_multi300_randomized_mix 'only=[collect,convert]' (first randomized set)
 #   vla pipeline experiment=act_film_multi300_randomized_1000
@@ -51,7 +54,7 @@ stages:
         - data/experiments/act_film_multi300_randomized_mix/lerobot
         - ${root}/lerobot
       out: ${root}/act_film
-      steps: 10000
+      steps: 7500
       batch_size: 64
       val_episodes: 50
       val_every: 2500
