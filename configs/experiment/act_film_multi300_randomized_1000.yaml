@@ -15,7 +15,19 @@
 # Planned in session 41 before it ran; session 41 ran its collect and convert stages only.
 # Measured (session 41, collect and convert only; the collect shared the CPU with short benchmarks): the
 # expert kept 469 of 500 under the randomized condition and the DART noise (cup 99, box 97, bottle 77, move
-# cup 99, move box 97); collect 794 s, convert 914 s (142,206 frames). Train and evals not run yet.
+# cup 99, move box 97); collect 794 s, convert 914 s (142,206 frames).
+# Measured (session 42, train and two evals): train 48.5 min (2,901 s and 10 s of set-up; 7,500 updates at
+# 0.39 s each, 1,828 training episodes, 554,848 frames, 0.87 epochs against randomized_mix's 1.55; nothing
+# else ran), validation L1 0.0247, target error 3.33 cm (randomized_mix: 0.0215 and 2.76 cm at 7,500, on
+# other validation episodes). The ensemble m=0.1 on the 500 test seeds from 100000:
+#   nominal: 219/500 (43.8%, CI 39.5-48.2%; cup 60, box 50, bottle 26, move cup 41, move box 42) against
+#     randomized_mix's 313/500 (by seed it won 43, lost 137; McNemar chi2 48.0): worse; knocked_over 168,
+#     no_grasp 86; 3.82 ms p50 per call
+#   randomized: 133/500 (26.6%, CI 22.9-30.6%) against 232/500 (won 36, lost 135; chi2 56.2), wrong_object
+#     7/500 (this eval shared the CPU with a test run, so its 4.24 ms p50 and 16.1 ms p95 are not clean)
+#   heldout paraphrases: not run (stopped for the session's time)
+# More data at fewer passes over it made this ACT worse under both conditions; the token recipe on the same
+# three datasets gained (token_film_multi300_randomized_1000).
 name: act_film_multi300_randomized_1000
 root: data/experiments/act_film_multi300_randomized_1000
 stages:
