@@ -1,0 +1,81 @@
+# @package _global_
+# Issue 5: ACT without its CVAE, to get more updates into the hour. act_film_multi300_randomized_mix, the
+# best multi-task ACT (313/500 nominal, 232/500 randomized), trained 10,000 updates (1.55 epochs of its
+# 1,409 demos) in 56.4 min; on three datasets with 7,500 updates (0.87 epochs) the same recipe fell to
+# 219/500, so within the hour this ACT is short of passes over its data. Timed side by side in session 43
+# (one update, batch 64, 2 threads, synthetic batch, alternating rounds): 357 ms with the CVAE encoder
+# (2 layers over [CLS, state, 50 actions]), 224 ms without it (`policy.use_vae=false`: z = 0 in training
+# as at inference, no KL term), 1.59x faster. The ACT paper finds the CVAE matters for human
+# demonstrations and little for scripted ones; these come from a deterministic analytic expert (with DART
+# noise). This run is randomized_mix with that one change and the updates it buys: 14,000 in place of
+# 10,000 (about 0.21 s each in training from randomized_mix's 0.338 s x 224/357, about 50 min; 2.2
+# epochs). All else as randomized_mix: the same two datasets (941 nominal + 468 randomized DART demos),
+# k = 50, the same model, seed 0, batch 64, lr 3e-4 with warmup and cosine, the ensemble m = 0.1, the 500
+# test seeds from 100000.
+#   vla pipeline experiment=tiny_aux_multi300 'only=[collect,convert]'              (the nominal dataset)
+#   vla pipeline experiment=act_film_multi300_randomized_mix 'only=[collect,convert]'   (the randomized one)
+#   vla pipeline experiment=act_film_multi300_novae
+# Planned in session 43 before it ran.
+name: act_film_multi300_novae
+root: data/experiments/act_film_multi300_novae
+stages:
+  - train:
+      policy: act
+      chunk_size: 50
+      policy.language: minilm
+      policy.aux_target_weight: 1.0
+      policy.film: true
+      policy.use_vae: false
+      policy.small_cnn_channels: [16, 32, 64, 64]
+      policy.dim_model: 128
+      policy.n_heads: 4
+      policy.dim_feedforward: 512
+      policy.n_encoder_layers: 2
+      policy.n_decoder_layers: 1
+      policy.n_vae_encoder_layers: 2
+      dataset:
+        - data/experiments/tiny_aux_multi300/lerobot
+        - data/experiments/act_film_multi300_randomized_mix/lerobot
+      out: ${root}/act_film
+      steps: 14000
+      batch_size: 64
+      val_episodes: 50
+      val_every: 3500
+      save_every: 3500
+      threads: 2
+      seed: 0
+  - eval:
+      checkpoint: ${root}/act_film
+      task: all
+      condition: nominal
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: true
+      video_episodes: 1
+      out: ${root}/eval/nominal_ensemble0.1
+  - eval:
+      checkpoint: ${root}/act_film
+      task: all
+      condition: randomized
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/randomized_ensemble0.1
+  - eval:
+      checkpoint: ${root}/act_film
+      task: all
+      instructions: heldout
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/heldout_paraphrases_ensemble0.1
