@@ -7,9 +7,11 @@
 # (2 layers over [CLS, state, 50 actions]), 224 ms without it (`policy.use_vae=false`: z = 0 in training
 # as at inference, no KL term), 1.59x faster. The ACT paper finds the CVAE matters for human
 # demonstrations and little for scripted ones; these come from a deterministic analytic expert (with DART
-# noise). This run is randomized_mix with that one change and the updates it buys: 14,000 in place of
-# 10,000 (about 0.21 s each in training from randomized_mix's 0.338 s x 224/357, about 50 min; 2.2
-# epochs). All else as randomized_mix: the same two datasets (941 nominal + 468 randomized DART demos),
+# noise). This run is randomized_mix with that one change and the updates it buys: 12,000 in place of
+# 10,000 (1.9 epochs). The plan first gave 14,000 (about 0.21 s each from randomized_mix's 0.338 s x
+# 224/357, about 50 min); in training they took 0.27 s (updates 760 to 1,320), about 63 min in all, over
+# the hour, so that run was stopped at update 1,320, before any validation or eval, and this one trains
+# 12,000 (about 54 min). All else as randomized_mix: the same two datasets (941 nominal + 468 randomized DART demos),
 # k = 50, the same model, seed 0, batch 64, lr 3e-4 with warmup and cosine, the ensemble m = 0.1, the 500
 # test seeds from 100000.
 #   vla pipeline experiment=tiny_aux_multi300 'only=[collect,convert]'              (the nominal dataset)
@@ -37,11 +39,11 @@ stages:
         - data/experiments/tiny_aux_multi300/lerobot
         - data/experiments/act_film_multi300_randomized_mix/lerobot
       out: ${root}/act_film
-      steps: 14000
+      steps: 12000
       batch_size: 64
       val_episodes: 50
-      val_every: 3500
-      save_every: 3500
+      val_every: 3000
+      save_every: 3000
       threads: 2
       seed: 0
   - eval:
