@@ -1,11 +1,13 @@
 """One training update of the chunk-50 transformer policies side by side: the token policy with its dense
 head (``policy.token_dim=0``), with the factorized head (``token_dim=32``, the fused Linear +
-cross-entropy) and, for reference, the continuous ACT.
+cross-entropy) and, for reference, the continuous ACT with its CVAE encoder (2 layers over [CLS, state,
+50 actions]) and without it (``policy.use_vae=false``: z = 0, no KL term).
 
     .venv/bin/python scripts/bench_token_head.py --threads 2              # 3 rounds of 10 updates each
     .venv/bin/python scripts/bench_token_head.py --threads 2 --json out.json
 
-The policies are ``act_film_multi300_randomized_mix``'s and ``token_film_multi300_randomized_mix``'s
+The policies are ``act_film_multi300_randomized_mix``'s, ``act_film_multi300_novae``'s and
+``token_film_multi300_randomized_mix``'s
 (k = 50, dim_model 128, 2 + 1 layers, FiLM on the [16, 32, 64, 64] small CNN, the auxiliary target loss,
 frozen MiniLM when installed, else the hashed encoder), at batch 64 with two 64 x 64 cameras and random
 uint8 images. An update is forward, backward and an AdamW step, as ``vla train`` runs it (without the data
@@ -59,6 +61,7 @@ POLICIES = {
     "token, dense head": dict(name="token", token_dim=0),
     "token, factorized head (token_dim=32)": dict(name="token", token_dim=32),
     "act (continuous)": dict(name="act", n_vae_encoder_layers=2),
+    "act without the CVAE (use_vae=false)": dict(name="act", n_vae_encoder_layers=2, use_vae=False),
 }
 
 
@@ -79,7 +82,7 @@ def main() -> None:
     }
     ms = alternating_ms(cases, args.rounds, args.updates, warmup=2)
     med = {label: statistics.median(v) for label, v in ms.items()}
-    dense, factorized, act = (med[label] for label in POLICIES)
+    dense, factorized, act, act_novae = (med[label] for label in POLICIES)
     result = {
         "machine": machine(),
         "recipe": dict(RECIPE, language=lang),
@@ -91,6 +94,7 @@ def main() -> None:
         "params": {label: sum(p.numel() for p in runs[label][0].parameters()) for label in runs},
         "speedup_factorized_over_dense": dense / factorized,
         "factorized_over_act": factorized / act,
+        "speedup_act_without_cvae": act / act_novae,
     }
     table = Table(title=f"one update at k = 50 (batch {args.batch_size}, {args.threads} thread(s), {lang})")
     for col in ("policy", "params", "ms per update (median)", "rounds", "updates/s"):
@@ -106,7 +110,8 @@ def main() -> None:
     Console().print(table)
     print(
         f"factorized / dense speed: {result['speedup_factorized_over_dense']:.2f}x; "
-        f"factorized update / ACT update: {result['factorized_over_act']:.2f}x"
+        f"factorized update / ACT update: {result['factorized_over_act']:.2f}x; "
+        f"ACT without / with the CVAE speed: {result['speedup_act_without_cvae']:.2f}x"
     )
     if args.json:
         atomic_write_json(args.json, result)

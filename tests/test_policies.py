@@ -57,6 +57,7 @@ SMALL = dict(
 TINY = dict(chunk_size=K, channels=[8, 16, 16], keypoints=8, hidden_dim=128, hash_buckets=256)
 CONFIGS = {
     "act": dict(name="act", latent_dim=8, n_vae_encoder_layers=1, **SMALL),
+    "act_novae": dict(name="act", latent_dim=8, use_vae=False, **SMALL),
     "token": dict(name="token", **SMALL),
     "token_factorized": dict(name="token", token_dim=16, **SMALL),
     "tiny": dict(name="tiny", **TINY),
@@ -304,6 +305,7 @@ def test_forward_shapes_and_predict_within_bounds(name, data):
 # (policy, optimizer steps, loss threshold, prediction error threshold in radians)
 OVERFIT = [
     ("act", 200, 0.1, 0.03),
+    ("act_novae", 200, 0.1, 0.03),
     ("token", 150, 0.5, 0.01),
     ("token_factorized", 150, 0.5, 0.01),
     ("tiny", 200, 0.06, 0.02),
@@ -332,6 +334,23 @@ def test_overfits_two_episodes(name, steps, max_loss, max_err, data):
     valid = ~batch["action_is_pad"]
     err = (pred - batch[ACTION]).abs()[valid].mean().item()
     assert err < max_err, f"{name}: mean |error| {err:.4f} rad"
+
+
+def test_act_without_the_cvae_has_no_style_encoder_and_no_kl_term(data):
+    """``use_vae=false``: no CVAE weights, z = 0 in training as at inference, loss = L1 (no KL term), and the
+    same training loss on every call (no sampled z)."""
+    batch, norm = data
+    with_vae, without = build("act", norm), build("act_novae", norm)
+    names = [n for n, _ in without.named_parameters()]
+    assert not any(n.startswith("vae_") for n in names)
+    assert any(n.startswith("vae_") for n, _ in with_vae.named_parameters())
+    assert sum(p.numel() for p in without.parameters()) < sum(p.numel() for p in with_vae.parameters())
+    without.eval()  # no dropout, so two calls agree only if nothing is sampled
+    out, again = without(batch), without(batch)
+    assert "kld" not in out and torch.equal(out["loss"], out["l1"])
+    assert torch.equal(out["loss"], again["loss"])
+    with_vae.eval()
+    assert not torch.equal(with_vae(batch)["loss"], with_vae(batch)["loss"])  # z ~ q(z | a, s)
 
 
 PRIMARY_LOSS = {
