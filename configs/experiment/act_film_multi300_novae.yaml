@@ -18,6 +18,24 @@
 #   vla pipeline experiment=act_film_multi300_randomized_mix 'only=[collect,convert]'   (the randomized one)
 #   vla pipeline experiment=act_film_multi300_novae
 # Planned in session 43 before it ran.
+# Measured (session 43, 2-core AMD EPYC, nothing else running during training): train 48.8 min (2,925 s,
+# 12,000 updates, 0.243 s each against randomized_mix's 0.338 s, 1.86 epochs) plus 11 s of set-up, within
+# issue 5's 60 minutes; 956,017 parameters (1,369,137 with the CVAE). Validation (the same 50 episodes as
+# randomized_mix's, same seed and datasets): L1 0.0217 (0.0221), target error 2.51 cm (2.68). The CVAE of
+# randomized_mix had collapsed anyway: its validation KL was 7e-5 at update 2,500 and 3e-6 at 10,000, so z
+# carried next to nothing. Greedy, the ensemble m=0.1, the 500 test seeds from 100000, 100 per task:
+#   nominal: 348/500 (69.6%, CI 65.4-73.5%; cup 80, box 73, bottle 47, move cup 80, move box 68) against
+#     randomized_mix's 313/500 (by seed 87 won, 52 lost; McNemar chi2 8.3); knocked_over 99 (the bottle
+#     52), no_grasp 31, stopped_short 16, dropped 5, timeout 1, wrong_object 0; grasped 358 (351); 4.24 ms
+#     p50, 6.04 ms p95 per call; issue 5 asks 80% (400/500): not reached
+#   randomized: 242/500 (48.4%, CI 44.0-52.8%; cup 36, box 65, bottle 28, move cup 68, move box 45)
+#     against 232/500 (81 won, 71 lost; chi2 0.5); knocked_over 147, no_grasp 85, wrong_object 0; 3.72 ms
+#     p50; issue 5 asks 60%: not reached
+#   held-out paraphrases: 321/500 (64.2%, CI 59.9-68.3%; cup 75, box 68, bottle 44, move cup 76, move box
+#     58) against randomized_mix's 306/500 (81 won, 66 lost; chi2 1.3) and this policy's 348/500 on the
+#     training wording (28 won, 55 lost; chi2 8.1); wrong_object 0; issue 5 asks 50%: met. (This eval
+#     shared the CPU with a fresh-clone `make test` for 10 of its 21 minutes: 16.5 ms p95; success does
+#     not depend on timing.)
 name: act_film_multi300_novae
 root: data/experiments/act_film_multi300_novae
 stages:
