@@ -13,12 +13,13 @@ import time
 
 import pytest
 import yaml
+from bc_data import shared_dataset
 from cli_helpers import ROOT, alive, child_pids, ok, one_error_line, vla
 from policy_helpers import save_tiny_checkpoint
 
 from vla.config import CONFIG_DIR
 from vla.errors import ConfigError
-from vla.experiment import StageRun, format_value, parse_stages, plan, to_overrides
+from vla.experiment import StageRun, format_value, parse_stages, plan, shown_command, to_overrides
 
 
 def test_overrides_are_hydra_syntax():
@@ -60,6 +61,21 @@ def test_experiment_entries_are_validated_and_seeds_shift():
         parse_stages([{"collect": {"seed": 0}}])
     with pytest.raises(ConfigError, match="non-empty list"):
         parse_stages([])
+
+
+def test_a_train_entry_may_name_its_data_parallel_processes():
+    (train,) = parse_stages([{"train": {"out": "o", "seed": 0, "nproc": 2, "batch_size": 32}}])
+    assert train.nproc == 2 and "nproc" not in train.args  # a launch option, not a Hydra override
+    assert parse_stages([{"eval": {"out": "e", "seed": 0}}])[0].nproc == 1
+    assert shown_command(["train", "steps=5"], 2) == [
+        "torchrun", "--standalone", "--nproc_per_node=2", "-m", "vla.cli", "train", "steps=5",
+    ]  # fmt: skip
+    assert shown_command(["eval", "task=all"]) == ["vla", "eval", "task=all"]
+    with pytest.raises(ConfigError, match=r"stage 1 \(eval\): nproc=2 is only for train stages"):
+        parse_stages([{"eval": {"out": "e", "seed": 0, "nproc": 2}}])
+    for bad in (0, "2", 1.5, True):
+        with pytest.raises(ConfigError, match="nproc=.* is invalid: give a whole number >= 1"):
+            parse_stages([{"train": {"out": "o", "seed": 0, "nproc": bad}}])
 
 
 def test_reuse_decisions_follow_the_outputs_on_disk(tmp_path):
@@ -130,13 +146,22 @@ def test_bad_experiment_is_one_line():
     assert "unknown experiment 'nope'" in line
 
 
-def _mini_experiment(tmp_path, monkeypatch, episodes: int = 1):
-    """A config tree with one more experiment, ``mini``: the expert through eval on pick_red_cup."""
+def _experiment_tree(tmp_path, monkeypatch, name: str, root, stages: list) -> None:
+    """A config tree (``$VLA_CONFIG_DIR``) with one more experiment, ``name``, of these ``stages``."""
     exp_dir = tmp_path / "configs"
     (exp_dir / "experiment").mkdir(parents=True)
     for item in CONFIG_DIR.iterdir():
         if item.name != "experiment":
             (exp_dir / item.name).symlink_to(item)
+    spec = {"name": name, "root": str(root), "stages": stages}
+    (exp_dir / "experiment" / f"{name}.yaml").write_text(
+        "# @package _global_\n" + yaml.safe_dump(spec, sort_keys=False)
+    )
+    monkeypatch.setenv("VLA_CONFIG_DIR", str(exp_dir))
+
+
+def _mini_experiment(tmp_path, monkeypatch, episodes: int = 1):
+    """A config tree with one more experiment, ``mini``: the expert through eval on pick_red_cup."""
     root = tmp_path / "exp"
     stage = {
         "checkpoint": "expert",
@@ -147,11 +172,7 @@ def _mini_experiment(tmp_path, monkeypatch, episodes: int = 1):
         "out": "${root}/eval",
         "progress": False,
     }
-    spec = {"name": "mini", "root": str(root), "stages": [{"eval": stage}]}
-    (exp_dir / "experiment" / "mini.yaml").write_text(
-        "# @package _global_\n" + yaml.safe_dump(spec, sort_keys=False)
-    )
-    monkeypatch.setenv("VLA_CONFIG_DIR", str(exp_dir))
+    _experiment_tree(tmp_path, monkeypatch, "mini", root, [{"eval": stage}])
     return root
 
 
@@ -195,3 +216,34 @@ def test_expert_eval_experiment_runs_then_reuses(tmp_path, monkeypatch):
     again = json.loads((root / "pipeline.json").read_text())
     assert [s["action"] for s in again["stages"]] == ["reuse"]
     assert again["eval"] == summary["eval"]
+
+
+def test_a_train_stage_with_nproc_runs_data_parallel(tmp_path_factory, tmp_path, monkeypatch):
+    """``nproc: 2`` runs the train stage as two DDP processes (gloo, one thread each): the checkpoint
+    records world size 2 and the effective batch is twice the per-process batch_size."""
+    dataset = shared_dataset(tmp_path_factory, frames=[16, 20, 12], size=24)
+    root = tmp_path / "exp"
+    stage = {
+        "policy": "tiny",
+        "dataset": str(dataset),
+        "out": "${root}/run",
+        "steps": 2,
+        "batch_size": 4,
+        "chunk_size": 6,
+        "policy.channels": [8, 16],
+        "policy.hidden_dim": 64,
+        "val_episodes": 1,
+        "save_every": 0,
+        "threads": 1,
+        "progress": False,
+        "wandb.mode": "disabled",
+        "seed": 0,
+        "nproc": 2,
+    }
+    _experiment_tree(tmp_path, monkeypatch, "ddp", root, [{"train": stage}])
+    dry = ok(vla("pipeline", "experiment=ddp", "dry_run=true", timeout=120, cwd=ROOT))
+    assert "torchrun --standalone --nproc_per_node=2 -m vla.cli train policy=tiny" in dry.stdout
+    ok(vla("pipeline", "experiment=ddp", timeout=400, cwd=ROOT))
+    summary = json.loads((root / "run" / "summary.json").read_text())
+    assert summary["world_size"] == 2 and summary["effective_batch"] == 8 and summary["step"] == 2
+    assert summary["ddp_max_param_divergence"] == 0.0

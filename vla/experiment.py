@@ -12,6 +12,12 @@ done:
   and resumed (``resume=true``) when it is behind;
 - eval is skipped when ``out/metrics.json`` exists.
 
+A train entry may also name ``nproc: N`` (N >= 2), a launch option rather than an override: the pipeline
+then runs that stage under ``torchrun --standalone --nproc_per_node=N`` (PyTorch DDP, ``gloo`` on CPU),
+so ``batch_size`` is per process and the effective batch is ``batch_size x N`` (``docs/scaling.md``). On
+a CPU, N processes of one thread each can beat one process of N threads where the model's ops are too
+small to split well.
+
 Every stage entry states its ``seed``; the pipeline's own ``seed`` is added to each, so ``seed=1`` gives
 a whole independent replicate with the seeds of every stage shifted alike (collect and eval stay disjoint).
 """
@@ -33,6 +39,9 @@ from vla.proc import die_with_parent
 
 RUNNABLE = ("collect", "convert", "train", "grpo", "eval")
 """Stages an experiment may contain, in the order a pipeline normally runs them."""
+
+LAUNCHABLE = ("train",)
+"""Stages whose entry may name ``nproc`` (data-parallel processes under torchrun)."""
 
 _PLAIN = re.compile(r"^[\w./:@+\-]+$")
 
@@ -74,6 +83,7 @@ class StageRun:
     index: int
     stage: str
     args: dict[str, Any]
+    nproc: int = 1
 
     @property
     def label(self) -> str:
@@ -109,8 +119,23 @@ def parse_stages(stages: Any, seed_offset: int = 0) -> list[StageRun]:
                 "state each stage's seed so runs are reproducible"
             )
         args["seed"] = int(args["seed"]) + int(seed_offset)
-        runs.append(StageRun(i, stage, args))
+        nproc = _nproc(args.pop("nproc", 1), i, stage)
+        runs.append(StageRun(i, stage, args, nproc))
     return runs
+
+
+def _nproc(value: Any, i: int, stage: str) -> int:
+    """A stage entry's ``nproc``: an int >= 1, and above 1 only for the stages in ``LAUNCHABLE``."""
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise ConfigError(
+            f"experiment stage {i + 1} ({stage}): nproc={value!r} is invalid: give a whole number >= 1"
+        )
+    if value > 1 and stage not in LAUNCHABLE:
+        raise ConfigError(
+            f"experiment stage {i + 1} ({stage}): nproc={value} is only for {', '.join(LAUNCHABLE)} "
+            "stages (data-parallel training); remove it"
+        )
+    return value
 
 
 def _last_step(out: Path) -> int | None:
@@ -149,8 +174,24 @@ def stage_argv(run: StageRun, extra: list[str]) -> list[str]:
     return [run.stage, *to_overrides(run.args), *extra]
 
 
-def run_stage_process(argv: list[str]) -> int:
-    """``vla <argv>`` as its own process (this interpreter); its exit code.
+def launch_prefix(nproc: int) -> list[str]:
+    """The command before ``<stage> key=value ...``: ``-m vla.cli`` for one process, under
+    ``torch.distributed.run`` (torchrun, one node) for ``nproc`` > 1; run with this interpreter."""
+    if nproc <= 1:
+        return ["-m", "vla.cli"]
+    return ["-m", "torch.distributed.run", "--standalone", f"--nproc_per_node={nproc}", "-m", "vla.cli"]
+
+
+def shown_command(argv: list[str], nproc: int = 1) -> list[str]:
+    """The stage's command as a user types it: ``vla <argv>``, or ``torchrun ... -m vla.cli <argv>``."""
+    if nproc <= 1:
+        return ["vla", *argv]
+    return ["torchrun", *launch_prefix(nproc)[2:], *argv]
+
+
+def run_stage_process(argv: list[str], nproc: int = 1) -> int:
+    """``vla <argv>`` as its own process (this interpreter; under torchrun with ``nproc`` > 1); its exit
+    code.
 
     The stage dies with the pipeline: SIGTERM to the pipeline is passed on to it (and waited for), and
     a pipeline killed outright takes it down too (``vla.proc.die_with_parent``), so no orphaned stage
@@ -158,7 +199,7 @@ def run_stage_process(argv: list[str]) -> int:
     """
     parent = os.getpid()
     proc = subprocess.Popen(
-        [sys.executable, "-m", "vla.cli", *argv], preexec_fn=lambda: die_with_parent(parent)
+        [sys.executable, *launch_prefix(nproc), *argv], preexec_fn=lambda: die_with_parent(parent)
     )
 
     received: list[int] = []

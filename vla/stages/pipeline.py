@@ -76,7 +76,7 @@ def run(cfg: PipelineConfig) -> dict[str, Any]:
     from rich.console import Console
 
     from vla.data.atomic import atomic_write_json
-    from vla.experiment import eval_rows, parse_stages, plan, run_stage_process, stage_argv
+    from vla.experiment import eval_rows, parse_stages, plan, run_stage_process, shown_command, stage_argv
 
     console = Console()
     runs = parse_stages(cfg.stages, cfg.seed)
@@ -87,7 +87,7 @@ def run(cfg: PipelineConfig) -> dict[str, Any]:
     for r in selected:
         action, extra = plan(r)
         argv = stage_argv(r, extra)
-        shown = shlex.join(["vla", *argv])
+        shown = shlex.join(shown_command(argv, r.nproc))
         console.rule(f"[bold]{r.label}[/] {action}")
         console.print(shown, markup=False, highlight=False, soft_wrap=True)
         outcome = {
@@ -100,7 +100,7 @@ def run(cfg: PipelineConfig) -> dict[str, Any]:
         if cfg.dry_run or action == "reuse":
             continue
         t0 = time.perf_counter()
-        rc = run_stage_process(argv)
+        rc = run_stage_process(argv, r.nproc)
         outcome.update(seconds=round(time.perf_counter() - t0, 1), exit_code=rc)
         if rc != 0:
             console.print(

@@ -17,6 +17,7 @@ import torch
 import torch.distributed as tdist
 
 from vla.errors import ConfigError
+from vla.proc import die_with_parent
 
 DEVICES = ("auto", "cpu", "cuda")
 AMP_MODES = ("auto", "bf16", "off")
@@ -144,6 +145,8 @@ def init_distributed(device: torch.device) -> Dist:
                 f"WORLD_SIZE={world} but {var} is not set: launch with torchrun or accelerate launch"
             )
     rank, local_rank = int(os.environ["RANK"]), int(os.environ["LOCAL_RANK"])
+    # A rank stops with its launcher (torchrun's agent), even one killed outright, so none is orphaned.
+    die_with_parent(os.getppid())
     backend = "nccl" if device.type == "cuda" else "gloo"
     if device.type == "cuda":
         torch.cuda.set_device(device)
