@@ -1,0 +1,84 @@
+# @package _global_
+# Issue 5: the multi-task ACT with more passes over its data. act_film_multi300_novae, the best ACT
+# (348/500 nominal, 242/500 randomized), trained 12,000 updates (1.86 epochs) in 48.8 min (0.243 s per
+# update, session 43); each gain of ACT here came with more passes (0.87 epochs: 219/500, 1.55: 313, 1.86:
+# 348). This run is novae with one change, 18,000 updates in place of 12,000 (about 2.8 epochs).
+# How it was planned (session 44): a first plan (act_film_multi300_novae_ddp, commit 81169fe) ran novae as
+# two one-thread DDP processes (the pipeline's new `nproc: 2`) for 20,000 updates, from a quick timing
+# that gave DDP 1.66x over one process of 2 threads; that timing left out the denormal flush that
+# `vla train` sets. Timed properly (`scripts/bench_ddp_cpu.py`, fresh processes, alternating rounds,
+# nothing else running) one update took 176 ms with 2 threads, 275 ms with 1 and 178 ms as two DDP
+# processes: no gain. In training, the DDP run took 0.18-0.19 s per update over its first 690 updates
+# (about 62 min for 20,000, over the hour), so it was stopped there, before any validation or eval; then
+# 510 updates of this recipe in one process of 2 threads took 0.17 s each (this machine is faster than
+# session 43's: 176 ms against 213 ms in the same synthetic update). 18,000 updates at 0.17-0.18 s are
+# 51-54 min. All else as novae: one process, 2 threads, batch 64, the two datasets (941 nominal + 468
+# randomized DART demos), k = 50, no CVAE, the model, seed 0, lr 3e-4 with warmup and cosine, the ensemble
+# m = 0.1, the 500 test seeds from 100000.
+#   vla pipeline experiment=tiny_aux_multi300 'only=[collect,convert]'                (the nominal dataset)
+#   vla pipeline experiment=act_film_multi300_randomized_mix 'only=[collect,convert]'   (the randomized one)
+#   vla pipeline experiment=act_film_multi300_novae_18k
+# Planned in session 44 before it ran.
+name: act_film_multi300_novae_18k
+root: data/experiments/act_film_multi300_novae_18k
+stages:
+  - train:
+      policy: act
+      chunk_size: 50
+      policy.language: minilm
+      policy.aux_target_weight: 1.0
+      policy.film: true
+      policy.use_vae: false
+      policy.small_cnn_channels: [16, 32, 64, 64]
+      policy.dim_model: 128
+      policy.n_heads: 4
+      policy.dim_feedforward: 512
+      policy.n_encoder_layers: 2
+      policy.n_decoder_layers: 1
+      policy.n_vae_encoder_layers: 2
+      dataset:
+        - data/experiments/tiny_aux_multi300/lerobot
+        - data/experiments/act_film_multi300_randomized_mix/lerobot
+      out: ${root}/act_film
+      steps: 18000
+      batch_size: 64
+      val_episodes: 50
+      val_every: 4500
+      save_every: 4500
+      threads: 2
+      seed: 0
+  - eval:
+      checkpoint: ${root}/act_film
+      task: all
+      condition: nominal
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: true
+      video_episodes: 1
+      out: ${root}/eval/nominal_ensemble0.1
+  - eval:
+      checkpoint: ${root}/act_film
+      task: all
+      condition: randomized
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/randomized_ensemble0.1
+  - eval:
+      checkpoint: ${root}/act_film
+      task: all
+      instructions: heldout
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/heldout_paraphrases_ensemble0.1
