@@ -14,9 +14,7 @@ done:
 
 A train entry may also name ``nproc: N`` (N >= 2), a launch option rather than an override: the pipeline
 then runs that stage under ``torchrun --standalone --nproc_per_node=N`` (PyTorch DDP, ``gloo`` on CPU),
-so ``batch_size`` is per process and the effective batch is ``batch_size x N`` (``docs/scaling.md``). On
-a CPU, N processes of one thread each can beat one process of N threads where the model's ops are too
-small to split well.
+so ``batch_size`` is per process and the effective batch is ``batch_size x N`` (``docs/scaling.md``).
 
 Every stage entry states its ``seed``; the pipeline's own ``seed`` is added to each, so ``seed=1`` gives
 a whole independent replicate with the seeds of every stage shifted alike (collect and eval stay disjoint).
