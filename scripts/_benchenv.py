@@ -202,3 +202,39 @@ def alternating_ms(cases: dict[str, Callable[[], None]], rounds: int, calls: int
                 call()
             ms[name].append((time.perf_counter() - t0) / calls * 1e3)
     return ms
+
+
+def rounds_table(title: str, first: str, ms: dict[str, list[float]], extra: dict[str, dict] | None = None):
+    """A rich table of per-round timings: a row per case (column ``first``), then the columns of ``extra``
+    ({column: {case: text}}), the median ms, each round's ms and updates (calls) per second."""
+    import statistics
+
+    from rich.table import Table
+
+    extra = extra or {}
+    digits = 1 if min(min(v) for v in ms.values()) < 100 else 0
+    table = Table(title=title)
+    for col in (first, *extra, "ms per update (median)", "rounds", "updates/s"):
+        table.add_column(col)
+    for label, v in ms.items():
+        med = statistics.median(v)
+        table.add_row(
+            label,
+            *(str(col[label]) for col in extra.values()),
+            f"{med:.{digits}f}",
+            " ".join(f"{x:.{digits}f}" for x in v),
+            f"{1e3 / med:.2f}",
+        )
+    return table
+
+
+def report(table, summary: str, result: dict, json_path: Path | None) -> None:
+    """Print a benchmark's table and its one-line summary; write ``result`` to ``json_path`` if given."""
+    from rich.console import Console
+
+    Console().print(table)
+    print(summary)
+    if json_path:
+        from vla.data.atomic import atomic_write_json
+
+        atomic_write_json(json_path, result)

@@ -29,6 +29,8 @@ from _benchenv import (  # noqa: E402
     ROOT,
     frozen_language,
     machine,
+    report,
+    rounds_table,
     setup,
     synthetic_normalization,
     synthetic_update_batch,
@@ -144,23 +146,13 @@ def main() -> None:
         "speedup_threads_over_one": single / threaded,
         "speedup_ddp_over_threads": threaded / ddp,
     }
-    from rich.console import Console
-    from rich.table import Table
-
-    table = Table(title=f"one ACT update (k = 50, no CVAE), global batch {args.batch_size}")
-    for col in ("case", "ms per update (median)", "rounds", "updates/s"):
-        table.add_column(col)
-    for label, v in ms.items():
-        table.add_row(label, f"{med[label]:.0f}", " ".join(f"{x:.0f}" for x in v), f"{1e3 / med[label]:.2f}")
-    Console().print(table)
-    print(
+    title = f"one ACT update (k = 50, no CVAE), global batch {args.batch_size}"
+    table = rounds_table(title, "case", ms)
+    summary = (
         f"{p} threads over 1: {result['speedup_threads_over_one']:.2f}x; "
         f"{p} DDP processes over {p} threads: {result['speedup_ddp_over_threads']:.2f}x"
     )
-    if args.json:
-        from vla.data.atomic import atomic_write_json
-
-        atomic_write_json(args.json, result)
+    report(table, summary, result, args.json)
 
 
 if __name__ == "__main__":

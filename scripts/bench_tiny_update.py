@@ -25,6 +25,8 @@ from _benchenv import (  # noqa: E402
     alternating_ms,
     frozen_language,
     machine,
+    report,
+    rounds_table,
     setup,
     synthetic_normalization,
     synthetic_update_batch,
@@ -35,10 +37,7 @@ from _benchenv import (  # noqa: E402
 setup()
 
 import torch  # noqa: E402
-from rich.console import Console  # noqa: E402
-from rich.table import Table  # noqa: E402
 
-from vla.data.atomic import atomic_write_json  # noqa: E402
 from vla.policies.base import PolicyFeatures  # noqa: E402
 from vla.policies.factory import make_policy  # noqa: E402
 
@@ -81,15 +80,9 @@ def main() -> None:
         "speedup_fused_over_unfused": med["unfused"] / med["fused"],
         "loss": losses[True],
     }
-    table = Table(title=f"tiny token policy, one update (batch {b}, {args.threads} thread(s), {lang})")
-    for col in ("token loss", "ms per update (median)", "rounds", "updates/s"):
-        table.add_column(col)
-    for name, v in ms.items():
-        table.add_row(name, f"{med[name]:.1f}", " ".join(f"{x:.1f}" for x in v), f"{1e3 / med[name]:.2f}")
-    Console().print(table)
-    print(f"fused / unfused speed: {result['speedup_fused_over_unfused']:.2f}x")
-    if args.json:
-        atomic_write_json(args.json, result)
+    title = f"tiny token policy, one update (batch {b}, {args.threads} thread(s), {lang})"
+    table = rounds_table(title, "token loss", ms)
+    report(table, f"fused / unfused speed: {result['speedup_fused_over_unfused']:.2f}x", result, args.json)
 
 
 if __name__ == "__main__":

@@ -27,6 +27,8 @@ from _benchenv import (  # noqa: E402
     alternating_ms,
     frozen_language,
     machine,
+    report,
+    rounds_table,
     setup,
     synthetic_normalization,
     synthetic_update_batch,
@@ -37,10 +39,7 @@ from _benchenv import (  # noqa: E402
 setup()
 
 import torch  # noqa: E402
-from rich.console import Console  # noqa: E402
-from rich.table import Table  # noqa: E402
 
-from vla.data.atomic import atomic_write_json  # noqa: E402
 from vla.policies.base import PolicyFeatures  # noqa: E402
 from vla.policies.factory import make_policy  # noqa: E402
 
@@ -96,25 +95,15 @@ def main() -> None:
         "factorized_over_act": factorized / act,
         "speedup_act_without_cvae": act / act_novae,
     }
-    table = Table(title=f"one update at k = 50 (batch {args.batch_size}, {args.threads} thread(s), {lang})")
-    for col in ("policy", "params", "ms per update (median)", "rounds", "updates/s"):
-        table.add_column(col)
-    for label, v in ms.items():
-        table.add_row(
-            label,
-            f"{result['params'][label]:,}",
-            f"{med[label]:.0f}",
-            " ".join(f"{x:.0f}" for x in v),
-            f"{1e3 / med[label]:.2f}",
-        )
-    Console().print(table)
-    print(
+    title = f"one update at k = 50 (batch {args.batch_size}, {args.threads} thread(s), {lang})"
+    params = {label: f"{n:,}" for label, n in result["params"].items()}
+    table = rounds_table(title, "policy", ms, {"params": params})
+    summary = (
         f"factorized / dense speed: {result['speedup_factorized_over_dense']:.2f}x; "
         f"factorized update / ACT update: {result['factorized_over_act']:.2f}x; "
         f"ACT without / with the CVAE speed: {result['speedup_act_without_cvae']:.2f}x"
     )
-    if args.json:
-        atomic_write_json(args.json, result)
+    report(table, summary, result, args.json)
 
 
 if __name__ == "__main__":
