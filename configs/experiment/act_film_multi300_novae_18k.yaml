@@ -19,6 +19,23 @@
 #   vla pipeline experiment=act_film_multi300_randomized_mix 'only=[collect,convert]'   (the randomized one)
 #   vla pipeline experiment=act_film_multi300_novae_18k
 # Planned in session 44 before it ran.
+# Measured (session 44, 2-core AMD EPYC, nothing else running during training): train 47.8 min (2,870 s,
+# 18,000 updates, 0.159 s each, 2.78 epochs) plus 6 s of set-up, within issue 5's 60 minutes; 956,017
+# parameters. Validation (the same 50 episodes as novae's): L1 0.0203 (novae 0.0217), target error 2.42 cm
+# (2.51). Greedy, the ensemble m=0.1, the 500 test seeds from 100000, 100 per task. novae's per-episode
+# results were lost with session 43's machine, so the comparisons with it are unpaired (a two-proportion
+# z test on the same seeds):
+#   nominal: 309/500 (61.8%, CI 57.5-66.0%; cup 59, box 81, bottle 33, move cup 62, move box 74) against
+#     novae's 348/500 (z -2.6, p 0.009): worse; knocked_over 148 (the bottle 67, the cup 29, move cup 33),
+#     no_grasp 30, stopped_short 9, dropped 3, timeout 1, wrong_object 0; 2.07 ms p50, 2.67 ms p95 per call
+#   randomized: 262/500 (52.4%, CI 48.0-56.7%; cup 45, box 71, bottle 25, move cup 65, move box 56) against
+#     242/500 (z 1.3, p 0.21): not separated; knocked_over 174, no_grasp 45, wrong_object 0; 2.13 ms p50
+#     (14.7 ms p95: a fresh-clone test run shared the CPU); issue 5 asks 60%: not reached
+#   held-out paraphrases: 276/500 (55.2%, CI 50.8-59.5%; cup 57, box 75, bottle 30, move cup 52, move box
+#     62) against novae's 321/500 (z -2.9, p 0.004) and this policy's 309/500 on the training wording (by
+#     seed 29 won, 62 lost; McNemar chi2 11.3); wrong_object 0; issue 5 asks 50%: met
+# Half again as many passes lowered the validation error but made the closed loop worse on the nominal
+# scenes and the paraphrases (more knock-overs), and did not separate on the randomized ones.
 name: act_film_multi300_novae_18k
 root: data/experiments/act_film_multi300_novae_18k
 stages:
@@ -82,3 +99,41 @@ stages:
       executor: ensemble
       executor.m: 0.1
       out: ${root}/eval/heldout_paraphrases_ensemble0.1
+  # Added after the three evals above: the checkpoints at updates 13,500 (about 2.1 epochs, the cosine
+  # schedule not yet at its end) and 9,000, to see whether the closed loop was better earlier in this run.
+  - eval:
+      checkpoint: ${root}/act_film/checkpoints/013500
+      task: all
+      condition: nominal
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/nominal_ensemble0.1_update13500
+  - eval:
+      checkpoint: ${root}/act_film/checkpoints/013500
+      task: all
+      condition: randomized
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/randomized_ensemble0.1_update13500
+  - eval:
+      checkpoint: ${root}/act_film/checkpoints/009000
+      task: all
+      condition: nominal
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/nominal_ensemble0.1_update9000
