@@ -34,8 +34,20 @@
 #   held-out paraphrases: 276/500 (55.2%, CI 50.8-59.5%; cup 57, box 75, bottle 30, move cup 52, move box
 #     62) against novae's 321/500 (z -2.9, p 0.004) and this policy's 309/500 on the training wording (by
 #     seed 29 won, 62 lost; McNemar chi2 11.3); wrong_object 0; issue 5 asks 50%: met
-# Half again as many passes lowered the validation error but made the closed loop worse on the nominal
-# scenes and the paraphrases (more knock-overs), and did not separate on the randomized ones.
+#   the checkpoint at update 13,500 (three quarters through the cosine schedule), evals added after the
+#   three above: nominal 356/500 (71.2%, CI 67.1-75.0%; cup 68, box 96, bottle 51, move cup 74, move box
+#   67) against the final 309/500 (by seed 89 won, 42 lost; chi2 16.2) and novae's 348/500 (z 0.55, not
+#   separated); knocked_over 95, no_grasp 23, dropped 16, stopped_short 10, wrong_object 0; randomized
+#   239/500 (47.8%, CI 43.5-52.2%) against the final 262/500 (46 won, 69 lost; chi2 4.2)
+#   the checkpoint at update 9,000 (half way, 1.4 epochs): nominal 368/500 (73.6%, CI 69.6-77.3%; cup 83,
+#   box 96, bottle 42, move cup 63, move box 84) against the final 309 (103 won, 44 lost; chi2 22.9), the
+#   13,500 checkpoint's 356 (59 won, 47 lost; chi2 1.1) and novae's 348 (z 1.4, p 0.16); knocked_over 107
+#   (the bottle 56), no_grasp 10, stopped_short 10, timeout 3, dropped 2, wrong_object 0; 2.04 ms p50
+# Half again as many passes lowered the validation error; the final checkpoint did worse in the closed
+# loop on the nominal scenes and the paraphrases (more knock-overs) and not separably better on the
+# randomized ones. The checkpoints at 9,000 and 13,500 did better on the nominal scenes (the 13,500 one
+# worse on the randomized ones): the second half of the schedule traded nominal success away. Picked
+# among the run's checkpoints on the test seeds, the 368 and 356 are slightly optimistic.
 name: act_film_multi300_novae_18k
 root: data/experiments/act_film_multi300_novae_18k
 stages:
@@ -137,3 +149,15 @@ stages:
       executor.m: 0.1
       video: false
       out: ${root}/eval/nominal_ensemble0.1_update9000
+  - eval:
+      checkpoint: ${root}/act_film/checkpoints/009000
+      task: all
+      condition: randomized
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/randomized_ensemble0.1_update9000
