@@ -42,7 +42,8 @@
 #   the checkpoint at update 9,000 (half way, 1.4 epochs): nominal 368/500 (73.6%, CI 69.6-77.3%; cup 83,
 #   box 96, bottle 42, move cup 63, move box 84) against the final 309 (103 won, 44 lost; chi2 22.9), the
 #   13,500 checkpoint's 356 (59 won, 47 lost; chi2 1.1) and novae's 348 (z 1.4, p 0.16); knocked_over 107
-#   (the bottle 56), no_grasp 10, stopped_short 10, timeout 3, dropped 2, wrong_object 0; 2.04 ms p50
+#   (the bottle 56), no_grasp 10, stopped_short 10, timeout 3, dropped 2, wrong_object 0; 2.04 ms p50;
+#   randomized 252/500 (50.4%, CI 46.0-54.8%) against the final 262/500 (62 won, 72 lost; chi2 0.6)
 # Half again as many passes lowered the validation error; the final checkpoint did worse in the closed
 # loop on the nominal scenes and the paraphrases (more knock-overs) and not separably better on the
 # randomized ones. The checkpoints at 9,000 and 13,500 did better on the nominal scenes (the 13,500 one
