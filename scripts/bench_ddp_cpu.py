@@ -94,10 +94,9 @@ def _time_case(procs: int, threads: int, batch_size: int, updates: int) -> float
     """One fresh launch of the worker: its milliseconds per update."""
     me = [str(Path(__file__).resolve()), "--worker", f"--threads={threads}"]
     me += [f"--batch-size={batch_size}", f"--updates={updates}"]
-    if procs > 1:
-        cmd = [sys.executable, "-m", "torch.distributed.run", "--standalone", f"--nproc_per_node={procs}"]
-    else:
-        cmd = [sys.executable]
+    from vla.experiment import torchrun_args
+
+    cmd = [sys.executable, *torchrun_args(procs)]
     env = {**os.environ, "OMP_NUM_THREADS": str(threads)}
     res = subprocess.run(cmd + me, cwd=ROOT, env=env, capture_output=True, text=True)
     lines = [x for x in res.stdout.splitlines() if x.startswith(MARK)]

@@ -172,12 +172,18 @@ def stage_argv(run: StageRun, extra: list[str]) -> list[str]:
     return [run.stage, *to_overrides(run.args), *extra]
 
 
-def launch_prefix(nproc: int) -> list[str]:
-    """The command before ``<stage> key=value ...``: ``-m vla.cli`` for one process, under
-    ``torch.distributed.run`` (torchrun, one node) for ``nproc`` > 1; run with this interpreter."""
+def torchrun_args(nproc: int) -> list[str]:
+    """Interpreter arguments that run what follows as ``nproc`` processes under ``torch.distributed.run``
+    (torchrun, one node); none for one process."""
     if nproc <= 1:
-        return ["-m", "vla.cli"]
-    return ["-m", "torch.distributed.run", "--standalone", f"--nproc_per_node={nproc}", "-m", "vla.cli"]
+        return []
+    return ["-m", "torch.distributed.run", "--standalone", f"--nproc_per_node={nproc}"]
+
+
+def launch_prefix(nproc: int) -> list[str]:
+    """The command before ``<stage> key=value ...``: ``-m vla.cli`` for one process, under torchrun
+    (:func:`torchrun_args`) for ``nproc`` > 1; run with this interpreter."""
+    return [*torchrun_args(nproc), "-m", "vla.cli"]
 
 
 def shown_command(argv: list[str], nproc: int = 1) -> list[str]:
