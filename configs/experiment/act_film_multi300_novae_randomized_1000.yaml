@@ -1,0 +1,160 @@
+# @package _global_
+# Issue 5: the no-CVAE multi-task ACT on all three DART datasets, with its checkpoint chosen on validation
+# seeds. act_film_multi300_novae (two datasets: 941 nominal + 468 randomized demos, 12,000 updates, 1.86
+# epochs) scored 348/500 nominal and 242/500 randomized; 18,000 updates on the same data
+# (act_film_multi300_novae_18k) lowered the validation error but not the closed-loop success (309 and 262 at
+# the end, 368 and 252 at update 9,000, picked on the test seeds). Randomized demos were the largest gain on
+# the randomized scenes (act_film_multi300_chunk50 against act_film_multi300_randomized_mix: 144 to 232 of
+# 500) and helped the nominal ones too (280 to 313); the continuous ACT with the CVAE did not gain from a
+# third dataset (act_film_multi300_randomized_1000), but there 7,500 updates gave only 0.87 epochs. This run
+# is novae with the third dataset (469 more randomized DART demos, seeds 1500..1999: 1,878 demos, about
+# 555,000 frames) and 16,000 updates, the same 1.85 epochs as novae. Its checkpoints at 8,000, 12,000 and
+# 16,000 updates are scored on 100 validation episodes under each condition (seeds 200000.., 20 per task);
+# rule, set before the run: the checkpoint with the most validation successes, nominal and randomized
+# together (the later one on a tie), is the run's result, and it gets the 500 test-seed evals too if it is
+# not the final one. Plan rule for time: if the first few hundred updates run slower than 0.21 s each, the
+# steps are cut so that training stays within 60 minutes. All else as novae: one process, 2 threads, batch
+# 64, k = 50, the model, seed 0, lr 3e-4 with warmup and cosine, the ensemble m = 0.1.
+#   vla pipeline experiment=tiny_aux_multi300 'only=[collect,convert]'                  (the nominal dataset)
+#   vla pipeline experiment=act_film_multi300_randomized_mix 'only=[collect,convert]'     (randomized, 1000..)
+#   vla pipeline experiment=act_film_multi300_randomized_1000 'only=[collect,convert]'    (randomized, 1500..)
+#   vla pipeline experiment=act_film_multi300_novae_randomized_1000
+# Planned in session 45 before it ran.
+name: act_film_multi300_novae_randomized_1000
+root: data/experiments/act_film_multi300_novae_randomized_1000
+stages:
+  - train:
+      policy: act
+      chunk_size: 50
+      policy.language: minilm
+      policy.aux_target_weight: 1.0
+      policy.film: true
+      policy.use_vae: false
+      policy.small_cnn_channels: [16, 32, 64, 64]
+      policy.dim_model: 128
+      policy.n_heads: 4
+      policy.dim_feedforward: 512
+      policy.n_encoder_layers: 2
+      policy.n_decoder_layers: 1
+      policy.n_vae_encoder_layers: 2
+      dataset:
+        - data/experiments/tiny_aux_multi300/lerobot
+        - data/experiments/act_film_multi300_randomized_mix/lerobot
+        - data/experiments/act_film_multi300_randomized_1000/lerobot
+      out: ${root}/act_film
+      steps: 16000
+      batch_size: 64
+      val_episodes: 50
+      val_every: 4000
+      save_every: 4000
+      threads: 2
+      seed: 0
+  # Checkpoint selection on validation seeds (200000.., 20 per task), never on the test seeds.
+  - eval:
+      checkpoint: ${root}/act_film/checkpoints/008000
+      task: all
+      condition: nominal
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/select_nominal_update8000
+  - eval:
+      checkpoint: ${root}/act_film/checkpoints/008000
+      task: all
+      condition: randomized
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/select_randomized_update8000
+  - eval:
+      checkpoint: ${root}/act_film/checkpoints/012000
+      task: all
+      condition: nominal
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/select_nominal_update12000
+  - eval:
+      checkpoint: ${root}/act_film/checkpoints/012000
+      task: all
+      condition: randomized
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/select_randomized_update12000
+  - eval:
+      checkpoint: ${root}/act_film/checkpoints/016000
+      task: all
+      condition: nominal
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/select_nominal_update16000
+  - eval:
+      checkpoint: ${root}/act_film/checkpoints/016000
+      task: all
+      condition: randomized
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/select_randomized_update16000
+  # The test seeds (100000.., 100 per task): the final checkpoint.
+  - eval:
+      checkpoint: ${root}/act_film
+      task: all
+      condition: nominal
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: true
+      video_episodes: 1
+      out: ${root}/eval/nominal_ensemble0.1
+  - eval:
+      checkpoint: ${root}/act_film
+      task: all
+      condition: randomized
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/randomized_ensemble0.1
+  - eval:
+      checkpoint: ${root}/act_film
+      task: all
+      instructions: heldout
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/heldout_paraphrases_ensemble0.1
