@@ -15,10 +15,16 @@
 # not the final one. Plan rule for time: if the first few hundred updates run slower than 0.21 s each, the
 # steps are cut so that training stays within 60 minutes. All else as novae: one process, 2 threads, batch
 # 64, k = 50, the model, seed 0, lr 3e-4 with warmup and cosine, the ensemble m = 0.1.
+# Amended while it trained, before any eval: a fourth candidate for the selection, the uniform average of
+# the three checkpoints' weights (checkpoint averaging, as fairseq and LAWA; written by
+# `scripts/average_checkpoints.py` after training, the command below, and scored by the last two stages).
 #   vla pipeline experiment=tiny_aux_multi300 'only=[collect,convert]'                  (the nominal dataset)
 #   vla pipeline experiment=act_film_multi300_randomized_mix 'only=[collect,convert]'     (randomized, 1000..)
 #   vla pipeline experiment=act_film_multi300_randomized_1000 'only=[collect,convert]'    (randomized, 1500..)
 #   vla pipeline experiment=act_film_multi300_novae_randomized_1000
+#   (after its train stage) .venv/bin/python scripts/average_checkpoints.py \
+#     data/experiments/act_film_multi300_novae_randomized_1000/act_film/checkpoints/{008000,012000,016000} \
+#     --out data/experiments/act_film_multi300_novae_randomized_1000/averaged
 # Planned in session 45 before it ran.
 name: act_film_multi300_novae_randomized_1000
 root: data/experiments/act_film_multi300_novae_randomized_1000
@@ -158,3 +164,28 @@ stages:
       executor: ensemble
       executor.m: 0.1
       out: ${root}/eval/heldout_paraphrases_ensemble0.1
+  # The averaged candidate on the validation seeds (the amendment above).
+  - eval:
+      checkpoint: ${root}/averaged/016000
+      task: all
+      condition: nominal
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/select_nominal_averaged
+  - eval:
+      checkpoint: ${root}/averaged/016000
+      task: all
+      condition: randomized
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/select_randomized_averaged
