@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 import torch
 import torch.nn.functional as F
+from script_loader import load_script
 
 from vla.errors import ConfigError, DataError
 from vla.keys import ACTION, OBS_HEAD, OBS_STATE, OBS_WRIST, TARGET_XY, TASK, TIMESTAMP
@@ -583,6 +584,38 @@ def test_average_checkpoints_is_the_mean_of_the_weights_and_refuses_other_polici
     with pytest.raises(DataError, match="does not exist"):
         average_checkpoints([tmp_path / "nope", paths[0]], tmp_path / "avg", step=9)
     assert not (tmp_path / "avg" / "000009").exists()
+
+
+def test_average_checkpoints_script_writes_the_mean_and_refuses_to_overwrite(tmp_path: Path, data, capsys):
+    """``scripts/average_checkpoints.py``: the mean lands at the last checkpoint's step; an existing output,
+    a checkpoint named twice or a missing one exit 2 with a one-line error and write nothing."""
+    _, norm = data
+    script = load_script("average_checkpoints")
+    paths = [
+        save_checkpoint(tmp_path / "run", build("tiny_tokens", norm, seed=s), step=4 * (s + 1))
+        for s in (0, 1)
+    ]
+    out = tmp_path / "avg"
+    assert script.main([str(p) for p in paths] + ["--out", str(out)]) == 0
+    avg = load_policy(out / "000008").state_dict()
+    states = [load_policy(p).state_dict() for p in paths]
+    k = next(k for k, v in avg.items() if v.is_floating_point() and v.numel() > 100)
+    torch.testing.assert_close(avg[k], (states[0][k] + states[1][k]) / 2)
+    assert read_meta(out / "000008")["averaged_from"] == [str(p.resolve()) for p in paths]
+    before = (out / "000008" / "model.safetensors").read_bytes()
+    capsys.readouterr()
+    for argv, message in (
+        ([str(p) for p in paths] + ["--out", str(out)], "exists: pass --overwrite"),
+        ([str(paths[0]), str(paths[0]), "--out", str(out), "--step", "1"], "named twice"),
+        ([str(tmp_path / "nope"), str(paths[0]), "--out", str(out), "--step", "2"], "does not exist"),
+    ):
+        assert script.main(argv) == 2
+        err = capsys.readouterr().err.strip()
+        assert message in err and len(err.splitlines()) == 1
+    assert sorted(d.name for d in out.iterdir()) == ["000008"]
+    assert (out / "000008" / "model.safetensors").read_bytes() == before
+    assert script.main([str(paths[1]), str(paths[0]), "--out", str(out), "--step", "8", "--overwrite"]) == 0
+    assert read_meta(out / "000008")["averaged_from"] == [str(p.resolve()) for p in paths[::-1]]
 
 
 def test_state_dict_flattening_round_trip():

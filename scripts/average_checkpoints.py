@@ -1,0 +1,55 @@
+"""Average the weights of one run's checkpoints into a checkpoint that ``vla eval`` loads like any other.
+
+    .venv/bin/python scripts/average_checkpoints.py \\
+        data/experiments/act_film_multi300_novae_18k/act_film/checkpoints/{009000,013500,018000} \\
+        --out data/experiments/act_film_multi300_novae_18k/averaged
+
+Checkpoint averaging as fairseq's ``average_checkpoints.py`` does it, or LAWA (the latest-weight average
+of Kaddour 2022): a uniform mean of the floating-point weights of checkpoints saved along one run
+(``vla.policies.average_checkpoints``). The result goes to ``<out>/<step:06d>/``, where the step is the
+last checkpoint's unless ``--step`` names one; its meta records ``averaged_from``. Then
+``vla eval checkpoint=<out>/<step:06d>`` measures it. Exit code 2, with a one-line error, on a missing or
+corrupt checkpoint, checkpoints of different policies (config, features or normalization), or an
+existing output (``--overwrite`` replaces it).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from vla.errors import VLAError
+from vla.policies import average_checkpoints, read_meta
+from vla.policies.checkpoint import resolve_checkpoint_dir, step_dir_name
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("checkpoints", type=Path, nargs="+", help="step dirs (or run dirs) of one run")
+    p.add_argument("--out", type=Path, required=True, help="folder that receives <step:06d>/")
+    p.add_argument(
+        "--step", type=int, default=None, help="the step recorded (default: the last checkpoint's)"
+    )
+    p.add_argument("--overwrite", action="store_true", help="replace an existing <out>/<step:06d>/")
+    args = p.parse_args(argv)
+    try:
+        dirs = [resolve_checkpoint_dir(c) for c in args.checkpoints]
+        if len(set(dirs)) != len(dirs):
+            raise VLAError("a checkpoint is named twice: name each one once (a uniform average)")
+        step = args.step if args.step is not None else int(read_meta(dirs[-1])["step"])
+        if step < 0:
+            raise VLAError(f"--step must be >= 0, got {step}")
+        final = args.out / step_dir_name(step)
+        if final.exists() and not args.overwrite:
+            raise VLAError(f"{final} exists: pass --overwrite to replace it")
+        written = average_checkpoints(dirs, args.out, step=step)
+    except VLAError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    print(f"wrote {written} (the mean of {len(dirs)} checkpoints: {', '.join(d.name for d in dirs)})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
