@@ -162,3 +162,105 @@ stages:
       executor.m: 0.1
       video: false
       out: ${root}/eval/randomized_ensemble0.1_update9000
+  # Added in session 45: the checkpoints at 9,000, 13,500 and 18,000 updates and the uniform average of
+  # their weights, scored on 100 validation episodes under each condition (seeds 200000.., 20 per task),
+  # to see which of them a selection that never looks at the test seeds would have chosen. The average:
+  #   .venv/bin/python scripts/average_checkpoints.py \
+  #     data/experiments/act_film_multi300_novae_18k/act_film/checkpoints/{009000,013500,018000} \
+  #     --out data/experiments/act_film_multi300_novae_18k/averaged
+  - eval:
+      checkpoint: ${root}/act_film/checkpoints/009000
+      task: all
+      condition: nominal
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/select_nominal_update9000
+  - eval:
+      checkpoint: ${root}/act_film/checkpoints/009000
+      task: all
+      condition: randomized
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/select_randomized_update9000
+  - eval:
+      checkpoint: ${root}/act_film/checkpoints/013500
+      task: all
+      condition: nominal
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/select_nominal_update13500
+  - eval:
+      checkpoint: ${root}/act_film/checkpoints/013500
+      task: all
+      condition: randomized
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/select_randomized_update13500
+  - eval:
+      checkpoint: ${root}/act_film/checkpoints/018000
+      task: all
+      condition: nominal
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/select_nominal_update18000
+  - eval:
+      checkpoint: ${root}/act_film/checkpoints/018000
+      task: all
+      condition: randomized
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/select_randomized_update18000
+  - eval:
+      checkpoint: ${root}/averaged/018000
+      task: all
+      condition: nominal
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/select_nominal_averaged
+  - eval:
+      checkpoint: ${root}/averaged/018000
+      task: all
+      condition: randomized
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/select_randomized_averaged
