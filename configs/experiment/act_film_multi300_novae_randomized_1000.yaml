@@ -26,6 +26,30 @@
 #     data/experiments/act_film_multi300_novae_randomized_1000/act_film/checkpoints/{008000,012000,016000} \
 #     --out data/experiments/act_film_multi300_novae_randomized_1000/averaged
 # Planned in session 45 before it ran.
+# Measured (session 45, 2-core AMD EPYC, nothing else running during training): the third dataset rebuilt
+# by its command (469 of 500 kept, 142,206 frames, as session 42's); train 47.0 min (2,819 s, 16,000 updates,
+# 0.176 s each, 1.85 epochs of 1,828 training episodes and 554,848 frames) plus 37 s of set-up, within issue
+# 5's 60 minutes; 956,017 parameters; validation (50 episodes of the three datasets, so not comparable with
+# novae's) L1 0.0219, target error 2.81 cm. Greedy, the ensemble m=0.1.
+#   selection, validation seeds 200000.. (100 per condition, 20 per task), nominal + randomized: update 8,000
+#     31 + 31 = 62; 12,000 45 + 43 = 88; 16,000 63 + 54 = 117; the average of the three 50 + 47 = 97. By the
+#     rule the final checkpoint (16,000) is the run's result.
+#   test seeds from 100000, 100 per task; paired against novae_18k on the same seeds (McNemar), unpaired
+#   against novae (z, its per-episode lines lost):
+#   nominal: 337/500 (67.4%, CI 63.2-71.4%; cup 83, box 81, bottle 34, move cup 75, move box 64); against
+#     novae's 348/500 z -0.75, not separated; against novae_18k's final 309 (97 won, 69 lost; chi2 4.4) and
+#     its update-9,000 checkpoint's 368 (57 won, 88 lost; chi2 6.2); knocked_over 110 (the bottle 63),
+#     no_grasp 25, stopped_short 17, dropped 11, wrong_object 0; 2.83 ms p50, 4.40 ms p95 per call;
+#     issue 5 asks 80%: not reached
+#   randomized: 268/500 (53.6%, CI 49.2-57.9%; cup 50, box 81, bottle 29, move cup 56, move box 52), the
+#     most of any policy here; against novae's 242/500 z 1.6 (p 0.10); against novae_18k's final 262 (68 won,
+#     62 lost; chi2 0.2): not separated; knocked_over 162 (the bottle 68, the cup 43), no_grasp 39,
+#     stopped_short 18, dropped 10, timeout 3, wrong_object 0; 2.81 ms p50; issue 5 asks 60%: not reached
+#   held-out paraphrases: 346/500 (69.2%, CI 65.0-73.1%; cup 88, box 81, bottle 43, move cup 80, move box
+#     54), the most of any policy here; against its own 337 on the training wording (48 won, 39 lost; chi2
+#     0.7), novae_18k's 276 (125 won, 55 lost; chi2 26.4) and novae's 321 (z 1.7); wrong_object 0; met
+# The third dataset, at novae's passes, moved randomized and paraphrase success up within noise and kept
+# nominal success where novae had it; the knock-overs (the bottle above all) are still most failures.
 name: act_film_multi300_novae_randomized_1000
 root: data/experiments/act_film_multi300_novae_randomized_1000
 stages:
