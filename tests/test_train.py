@@ -209,6 +209,12 @@ def test_resume_follows_the_uninterrupted_run_exactly(dataset, tmp_path):
         (bare / name).unlink()
     with pytest.raises(DataError, match="no train state with the raw weights"):
         unaveraged_checkpoint(bare, tmp_path / "raw2")
+    # the script refuses to overwrite what it wrote, and replaces it when asked
+    script, before = load_script("unaveraged"), (raw_dir / "model.safetensors").read_bytes()
+    assert script.main([str(tmp_path / "full"), str(tmp_path / "raw")]) == 2
+    assert (raw_dir / "model.safetensors").read_bytes() == before
+    assert script.main([str(tmp_path / "full"), str(tmp_path / "raw"), "--overwrite"]) == 0
+    assert (raw_dir / "model.safetensors").read_bytes() == before  # the same raw weights again
 
 
 def test_resume_with_more_steps_trains_the_difference(dataset, tmp_path):

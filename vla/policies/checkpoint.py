@@ -48,6 +48,17 @@ def step_dir_name(step: int) -> str:
     return f"{int(step):06d}"
 
 
+def new_step_dir(checkpoints_dir: str | Path, step: int, *, overwrite: bool = False) -> Path:
+    """``<checkpoints_dir>/<step:06d>``, the dir a checkpoint tool is about to write; an existing one is
+    refused with a one-line :class:`DataError` unless ``overwrite`` (then the write replaces it)."""
+    if int(step) < 0:
+        raise DataError(f"a checkpoint step must be >= 0, got {step}")
+    final = Path(checkpoints_dir) / step_dir_name(step)
+    if final.exists() and not overwrite:
+        raise DataError(f"{final} exists: pass --overwrite to replace it")
+    return final
+
+
 # ---------------------------------------------------------------- nested state <-> safetensors + JSON
 def state_dict_to_safetensors(obj: Any) -> tuple[dict[str, Tensor], Any]:
     """Flatten a nested object (dicts with any keys, lists, tuples, tensors, numpy arrays, python scalars
