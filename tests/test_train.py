@@ -214,7 +214,8 @@ def test_resume_follows_the_uninterrupted_run_exactly(dataset, tmp_path):
     assert script.main([str(tmp_path / "full"), str(tmp_path / "raw")]) == 2
     assert (raw_dir / "model.safetensors").read_bytes() == before
     assert script.main([str(tmp_path / "full"), str(tmp_path / "raw"), "--overwrite"]) == 0
-    assert (raw_dir / "model.safetensors").read_bytes() == before  # the same raw weights again
+    again = load_policy(raw_dir).state_dict()  # the same raw weights again
+    assert again.keys() == raw.keys() and all(torch.equal(again[k], raw[k]) for k in raw)
 
 
 def test_resume_with_more_steps_trains_the_difference(dataset, tmp_path):
