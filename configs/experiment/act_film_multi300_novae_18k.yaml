@@ -44,6 +44,9 @@
 #   13,500 checkpoint's 356 (59 won, 47 lost; chi2 1.1) and novae's 348 (z 1.4, p 0.16); knocked_over 107
 #   (the bottle 56), no_grasp 10, stopped_short 10, timeout 3, dropped 2, wrong_object 0; 2.04 ms p50;
 #   randomized 252/500 (50.4%, CI 46.0-54.8%) against the final 262/500 (62 won, 72 lost; chi2 0.6)
+#   selection on the validation seeds (session 45; nominal + randomized of 100 each, 20 per task): update
+#     9,000 76 + 47 = 123; 13,500 68 + 53 = 121; 18,000 54 + 51 = 105; the average of the three 69 + 57 = 126.
+#     A rule that never looks at the test seeds picks the average.
 # Half again as many passes lowered the validation error; the final checkpoint did worse in the closed
 # loop on the nominal scenes and the paraphrases (more knock-overs) and not separably better on the
 # randomized ones. The checkpoints at 9,000 and 13,500 did better on the nominal scenes (the 13,500 one
