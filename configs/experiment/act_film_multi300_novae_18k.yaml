@@ -267,3 +267,41 @@ stages:
       executor.m: 0.1
       video: false
       out: ${root}/eval/select_randomized_averaged
+  # Added in session 46, before they ran: the candidate the validation seeds picked (the average), on the
+  # test seeds, nominal, randomized and the held-out paraphrases.
+  - eval:
+      checkpoint: ${root}/averaged/018000
+      task: all
+      condition: nominal
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/nominal_ensemble0.1_averaged
+  - eval:
+      checkpoint: ${root}/averaged/018000
+      task: all
+      condition: randomized
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/randomized_ensemble0.1_averaged
+  - eval:
+      checkpoint: ${root}/averaged/018000
+      task: all
+      instructions: heldout
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/heldout_paraphrases_ensemble0.1_averaged
