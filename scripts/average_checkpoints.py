@@ -21,7 +21,7 @@ from pathlib import Path
 
 from vla.errors import VLAError
 from vla.policies import average_checkpoints, read_meta
-from vla.policies.checkpoint import new_step_dir, resolve_checkpoint_dir
+from vla.policies.checkpoint import resolve_checkpoint_dir
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -38,8 +38,7 @@ def main(argv: list[str] | None = None) -> int:
         if len(set(dirs)) != len(dirs):
             raise VLAError("a checkpoint is named twice: name each one once (a uniform average)")
         step = args.step if args.step is not None else int(read_meta(dirs[-1])["step"])
-        new_step_dir(args.out, step, overwrite=args.overwrite)
-        written = average_checkpoints(dirs, args.out, step=step)
+        written = average_checkpoints(dirs, args.out, step=step, overwrite=args.overwrite)
     except VLAError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

@@ -115,7 +115,8 @@ def averaged_checkpoint(run_dir: Path, it: int, window: int, out: Path) -> Path 
     dest = out / f"averaged{window}" / f"{it:06d}"
     if dest.exists() and read_meta(dest).get("averaged_from") == [str(m) for m in members]:
         return dest
-    return average_checkpoints(members, out / f"averaged{window}", step=it)
+    # an average of other members (a run that went on) is replaced
+    return average_checkpoints(members, out / f"averaged{window}", step=it, overwrite=True)
 
 
 def read_eval(ckpt: Path, done: Path, args: argparse.Namespace) -> dict:

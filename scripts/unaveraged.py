@@ -18,7 +18,7 @@ import sys
 from pathlib import Path
 
 from vla.errors import VLAError
-from vla.policies.checkpoint import new_step_dir, read_meta, resolve_checkpoint_dir, unaveraged_checkpoint
+from vla.policies.checkpoint import resolve_checkpoint_dir, unaveraged_checkpoint
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -29,8 +29,7 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     try:
         src = resolve_checkpoint_dir(args.checkpoint)
-        new_step_dir(args.out, int(read_meta(src)["step"]), overwrite=args.overwrite)
-        written = unaveraged_checkpoint(src, args.out)
+        written = unaveraged_checkpoint(src, args.out, overwrite=args.overwrite)
     except VLAError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

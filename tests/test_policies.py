@@ -576,6 +576,13 @@ def test_average_checkpoints_is_the_mean_of_the_weights_and_refuses_other_polici
     assert meta["grpo"] == {"iteration": 3} and meta["step"] == 3 and meta["has_token_head"]
     with torch.no_grad():
         assert avg.predict_chunk(batch).shape == models[0].predict_chunk(batch).shape
+    # an existing output is refused before anything is read (a missing member is not reached), and
+    # replaced only when asked
+    with pytest.raises(DataError, match="000003 exists"):
+        average_checkpoints([tmp_path / "nope", *paths], tmp_path / "avg", step=3)
+    assert read_meta(out)["averaged_from"] == [str(p.resolve()) for p in paths]
+    average_checkpoints(paths[:2], tmp_path / "avg", step=3, overwrite=True)
+    assert read_meta(out)["averaged_from"] == [str(p.resolve()) for p in paths[:2]]
 
     wider = make_policy({**CONFIGS["tiny_tokens"], "hidden_dim": 48}, norm, FEATURES)
     other = save_checkpoint(tmp_path / "other", wider, step=1)
@@ -605,7 +612,7 @@ def test_average_checkpoints_script_writes_the_mean_and_refuses_to_overwrite(tmp
     before = (out / "000008" / "model.safetensors").read_bytes()
     capsys.readouterr()
     for argv, message in (
-        ([str(p) for p in paths] + ["--out", str(out)], "exists: pass --overwrite"),
+        ([str(p) for p in paths] + ["--out", str(out)], "exists: pass overwrite (--overwrite)"),
         ([str(paths[0]), str(paths[0]), "--out", str(out), "--step", "1"], "named twice"),
         ([str(tmp_path / "nope"), str(paths[0]), "--out", str(out), "--step", "2"], "does not exist"),
     ):

@@ -209,6 +209,8 @@ def test_resume_follows_the_uninterrupted_run_exactly(dataset, tmp_path):
         (bare / name).unlink()
     with pytest.raises(DataError, match="no train state with the raw weights"):
         unaveraged_checkpoint(bare, tmp_path / "raw2")
+    with pytest.raises(DataError, match="000008 exists"):  # what it wrote is not replaced unless asked
+        unaveraged_checkpoint(tmp_path / "full", tmp_path / "raw")
     # the script refuses to overwrite what it wrote, and replaces it when asked
     script, before = load_script("unaveraged"), (raw_dir / "model.safetensors").read_bytes()
     assert script.main([str(tmp_path / "full"), str(tmp_path / "raw")]) == 2

@@ -48,15 +48,15 @@ def step_dir_name(step: int) -> str:
     return f"{int(step):06d}"
 
 
-def new_step_dir(checkpoints_dir: str | Path, step: int, *, overwrite: bool = False) -> Path:
-    """``<checkpoints_dir>/<step:06d>``, the dir a checkpoint tool is about to write; an existing one is
-    refused with a one-line :class:`DataError` unless ``overwrite`` (then the write replaces it)."""
+def _check_new_step_dir(checkpoints_dir: str | Path, step: int, overwrite: bool) -> None:
+    """Refuse, with a one-line :class:`DataError`, a negative step or an existing
+    ``<checkpoints_dir>/<step:06d>`` unless ``overwrite`` (then the write replaces it): the check a tool
+    that derives a checkpoint (an average, the unaveraged weights) makes before it reads anything."""
     if int(step) < 0:
         raise DataError(f"a checkpoint step must be >= 0, got {step}")
     final = Path(checkpoints_dir) / step_dir_name(step)
     if final.exists() and not overwrite:
-        raise DataError(f"{final} exists: pass --overwrite to replace it")
-    return final
+        raise DataError(f"{final} exists: pass overwrite (--overwrite) to replace it")
 
 
 # ---------------------------------------------------------------- nested state <-> safetensors + JSON
@@ -307,7 +307,12 @@ def _load_weights(model: VLAPolicy, state: dict[str, Tensor], what: str) -> None
 
 
 def average_checkpoints(
-    paths: list[str | Path], checkpoints_dir: str | Path, *, step: int, update_last: bool = False
+    paths: list[str | Path],
+    checkpoints_dir: str | Path,
+    *,
+    step: int,
+    update_last: bool = False,
+    overwrite: bool = False,
 ) -> Path:
     """Average the weights of ``paths`` (uniformly; checkpoint averaging as fairseq's
     ``average_checkpoints.py`` or LAWA, the latest-weight average of Kaddour 2022) into
@@ -317,9 +322,12 @@ def average_checkpoints(
     one-line :class:`DataError` names the first one that differs. Floating-point tensors are averaged
     in float64 and cast back; any other tensor (integer buffers) must be equal in all of them. The meta
     of the last path is kept (dataset, robot, train, grpo, ...) with ``averaged_from``: the step dirs
-    averaged, in order. No train state is written: an average is evaluated, not resumed."""
+    averaged, in order. No train state is written: an average is evaluated, not resumed. An existing
+    ``<checkpoints_dir>/<step:06d>/`` is refused (a one-line :class:`DataError`, before any checkpoint is
+    read) unless ``overwrite``."""
     if not paths:
         raise DataError("average_checkpoints needs at least one checkpoint")
+    _check_new_step_dir(checkpoints_dir, step, overwrite)
     dirs = [resolve_checkpoint_dir(p) for p in paths]
     ref_dir = dirs[-1]
     ref = load_policy(ref_dir)
@@ -353,15 +361,17 @@ def average_checkpoints(
     return save_checkpoint(checkpoints_dir, ref, step=step, extra_meta=extra, update_last=update_last)
 
 
-def unaveraged_checkpoint(path: str | Path, checkpoints_dir: str | Path) -> Path:
+def unaveraged_checkpoint(path: str | Path, checkpoints_dir: str | Path, *, overwrite: bool = False) -> Path:
     """The raw (not averaged) weights of an ``ema=true`` checkpoint as a checkpoint of their own, in
     ``<checkpoints_dir>/<step:06d>/`` (``last`` untouched); returns its dir. Such a checkpoint holds the EMA
     weights in ``model.safetensors`` and the optimizer's weights in its train state (``model``, kept for
     resume), so this isolates what the averaging does in closed loop: evaluate both. The meta gains
     ``unaveraged_from`` and ``ema: false``; no train state is written. A checkpoint trained without EMA is
-    refused with a one-line :class:`DataError`."""
+    refused with a one-line :class:`DataError`, and so is an existing ``<checkpoints_dir>/<step:06d>/``
+    unless ``overwrite``."""
     d = resolve_checkpoint_dir(path)
     meta = read_meta(d)
+    _check_new_step_dir(checkpoints_dir, int(meta["step"]), overwrite)
     if not meta.get("ema"):  # refused before the train state (optimizer moments included) is read
         raise DataError(f"{d} was trained without EMA (ema=false): its weights are already the raw ones")
     state = load_train_state(d)
