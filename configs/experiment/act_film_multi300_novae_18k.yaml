@@ -47,6 +47,15 @@
 #   selection on the validation seeds (session 45; nominal + randomized of 100 each, 20 per task): update
 #     9,000 76 + 47 = 123; 13,500 68 + 53 = 121; 18,000 54 + 51 = 105; the average of the three 69 + 57 = 126.
 #     A rule that never looks at the test seeds picks the average.
+#   the average on the test seeds (session 46; its three stages added before they ran, the paraphrase one
+#   not run for time): nominal 365/500 (73.0%, CI 68.9-76.7%; cup 70, box 96, bottle 46, move cup 61, move
+#   box 92), level with update 9,000's 368 (by seed 43 won, 46 lost; chi2 0.0) and above the final 309 (81
+#   won, 25 lost; chi2 28.5) and novae_randomized_1000's 337 (85 won, 57 lost; chi2 5.1); knocked_over 109
+#   (the bottle 52), stopped_short 12, no_grasp 8, dropped 5, timeout 1, wrong_object 0; randomized 260/500
+#   (52.0%, CI 47.6-56.3%) against the final 262 (41 won, 43 lost) and novae_randomized_1000's 268 (65 won,
+#   73 lost); knocked_over 167, wrong_object 0. 7.0 and 7.4 ms p50 per call (the CPU shared with a collect
+#   and evals; the randomized eval was paused (SIGSTOP) while act_film_multi300_novae_bottle trained).
+#   So the best nominal policy chosen without the test seeds scores 365/500, not 400.
 # Half again as many passes lowered the validation error; the final checkpoint did worse in the closed
 # loop on the nominal scenes and the paraphrases (more knock-overs) and not separably better on the
 # randomized ones. The checkpoints at 9,000 and 13,500 did better on the nominal scenes (the 13,500 one
