@@ -23,6 +23,30 @@
 #   vla pipeline experiment=act_film_multi300_randomized_1000 'only=[collect,convert]'    (randomized, 1500..)
 #   vla pipeline experiment=act_film_multi300_novae_bottle
 # Planned in session 46 before it ran.
+# Measured (session 46, 2-core AMD EPYC): the fourth dataset: the expert kept 193 of 250 nominal and 191 of
+# 250 randomized bottle episodes (384 demos, 100,642 frames; collect 400 + 461 s, convert 606 s, beside
+# other evals), so 680 of the 2,262 demos are bottle ones. Train (nothing else running) 50.6 min (3,037 s,
+# 17,000 updates, 0.179 s each, 1.66 epochs of 2,212 training episodes and 656,199 frames) plus 37 s of
+# set-up, within issue 5's 60 minutes; validation (50 episodes of the four datasets) L1 0.0231, target
+# error 2.45 cm. Greedy, the ensemble m=0.1.
+#   selection, validation seeds 200000.. (100 per condition, 20 per task), nominal + randomized: update
+#     8,500 44 + 29 = 73; 12,750 41 + 42 = 83; 17,000 65 + 52 = 117. By the rule the final checkpoint is the
+#     result (novae_randomized_1000's final scored the same 63 + 54 = 117 on these seeds).
+#   test seeds from 100000, 100 per task, paired by seed (McNemar):
+#   nominal: 340/500 (68.0%, CI 63.8-71.9%; cup 56, box 77, bottle 74, move cup 89, move box 44) against
+#     novae_randomized_1000's 337 (109 won, 106 lost; chi2 0.0) and novae_18k's average's 365 (92 won, 117
+#     lost; chi2 2.8). The bottle went from 34 to 74 and its knock-overs from 63 to 24, but the short
+#     objects lost grasps: no_grasp 86 against 25 (cup 28 against 1, box 23 against 13, move box 34 against
+#     8). knocked_over 46 in all (110), stopped_short 17, dropped 9, timeout 2, wrong_object 0; 3.27 ms p50.
+#   randomized: 240/500 (48.0%, CI 43.7-52.4%; cup 26, box 65, bottle 50, move cup 74, move box 25) against
+#     novae_randomized_1000's 268 (95 won, 123 lost; chi2 3.3): the bottle 29 to 50, the cup 50 to 26 and
+#     move box 52 to 25; no_grasp 125 against 39 (cup 47 against 5, box 34 against 10, move box 39 against
+#     19), knocked_over 100 against 162, stopped_short 26, dropped 7, wrong_object 1; 3.22 ms p50.
+# Reading: the doubled bottle demos fixed most of the bottle's knock-overs, so data was what the bottle
+# lacked; but the short objects (cup and box, grasped at 5 cm against the bottle's 11) now close on
+# nothing far more often (a likely reason, not measured here: the grasp height the policy learned moved
+# toward the bottle's). Overall nominal success did not move and randomized success fell. The next data should keep the tasks balanced
+# (as many extra demos of the other tasks) rather than tilt them.
 name: act_film_multi300_novae_bottle
 root: data/experiments/act_film_multi300_novae_bottle
 stages:
