@@ -42,6 +42,9 @@
 #     novae_randomized_1000's 268 (95 won, 123 lost; chi2 3.3): the bottle 29 to 50, the cup 50 to 26 and
 #     move box 52 to 25; no_grasp 125 against 39 (cup 47 against 5, box 34 against 10, move box 39 against
 #     19), knocked_over 100 against 162, stopped_short 26, dropped 7, wrong_object 1; 3.22 ms p50.
+#   held-out paraphrases: 336/500 (67.2%, CI 63.0-71.2%; cup 65, box 80, bottle 59, move cup 87, move box
+#     45) against novae_randomized_1000's 346 (80 won, 90 lost; chi2 0.5) and its own 340 on the training
+#     wording (50 won, 54 lost); wrong_object 0; 2.68 ms p50.
 # Reading: the doubled bottle demos fixed most of the bottle's knock-overs, so data was what the bottle
 # lacked; but the short objects (cup and box, grasped at 5 cm against the bottle's 11) now close on
 # nothing far more often (a likely reason, not measured here: the grasp height the policy learned moved
