@@ -279,6 +279,31 @@ def test_step_sampler_is_a_pure_function_of_seed_and_step():
         np.testing.assert_array_equal(both, a.rows(step))
 
 
+def test_step_sampler_balances_groups_per_epoch():
+    # Task 0 has 30 frames, task 1 has 6: an epoch of 36 draws gives each task 18.
+    pool = np.arange(500, 536)
+    groups = np.array([0] * 30 + [1] * 6)
+    a = StepSampler(pool, batch_size=9, seed=1, groups=groups)
+    for epoch in (0, 1):
+        rows = np.concatenate([a.rows(s) for s in range(epoch * 4, epoch * 4 + 4)])
+        small = rows[rows >= 530]
+        assert len(small) == 18 and np.bincount(small - 530).tolist() == [3] * 6
+        big = rows[rows < 530]
+        assert len(big) == 18 and len(set(big.tolist())) == 18  # a subset, without repetition
+    # The large task's subset is drawn afresh per epoch, and the stream is a pure function of (seed, step).
+    e0 = set(np.concatenate([a.rows(s) for s in range(4)]).tolist())
+    e1 = set(np.concatenate([a.rows(s) for s in range(4, 8)]).tolist())
+    assert e0 != e1
+    b = StepSampler(pool, batch_size=9, seed=1, groups=groups)
+    for step in (6, 0, 3):
+        np.testing.assert_array_equal(a.rows(step), b.rows(step))
+    # Without groups the stream is the unbalanced one (every frame once per epoch).
+    plain = np.concatenate([StepSampler(pool, batch_size=9, seed=1).rows(s) for s in range(4)])
+    assert sorted(plain.tolist()) == pool.tolist()
+    with pytest.raises(ConfigError, match="one group id per pool frame"):
+        StepSampler(pool, batch_size=9, seed=1, groups=groups[:-1])
+
+
 def test_episode_split_is_deterministic_and_disjoint():
     train, val = split_episodes(20, 3, seed=7)
     train2, val2 = split_episodes(20, 3, seed=7)

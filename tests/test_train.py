@@ -450,6 +450,24 @@ def test_trains_on_several_datasets_as_one(dataset, tmp_path, capsys):
     assert not (tmp_path / "bad").exists()
 
 
+def test_task_balance_draws_each_task_equally(dataset, tmp_path, capsys):
+    """``task_balance=true`` groups the training frames by task: the run says so, with each task's frame
+    count, and draws another batch stream than the frame-weighted run (the losses differ)."""
+    plain = train(make_cfg(dataset, tmp_path / "plain", steps=4, save_every=0, val_episodes=1))
+    capsys.readouterr()
+    balanced = train(
+        make_cfg(dataset, tmp_path / "balanced", steps=4, save_every=0, val_episodes=1, task_balance=True)
+    )
+    train_eps, _ = split_episodes(len(LENGTHS), 1, 0)
+    counts = sorted(LENGTHS[e] for e in train_eps)  # one task per episode in this dataset
+    out = capsys.readouterr().out
+    assert f"drawn task-balanced (2 tasks: {', '.join(map(str, counts))} frames)" in out or (
+        f"drawn task-balanced (2 tasks: {', '.join(map(str, counts[::-1]))} frames)" in out
+    ), out
+    assert plain.losses != balanced.losses
+    assert "task_balance: true" in (tmp_path / "balanced" / "config.yaml").read_text()
+
+
 def test_background_batch_threads_give_the_same_run(dataset, tmp_path):
     inline = train(make_cfg(dataset, tmp_path / "inline", steps=5, save_every=0, val_episodes=0))
     threaded = train(

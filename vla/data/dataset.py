@@ -560,6 +560,11 @@ class StepSampler:
     stream made of independent permutations of ``pool`` (permutation e seeded by (seed, e)); rank r takes
     positions ``[r*B, (r+1)*B)`` of it (the DistributedSampler split). A resumed run therefore needs only
     ``step`` to continue the exact stream.
+
+    groups: optional group id per pool entry (e.g. the task of each frame), shape (len(pool),). When given,
+    every epoch (still ``len(pool)`` draws) gives each group an equal share: a group with fewer frames than
+    its share contributes all of them, repeated, plus a random subset for the remainder; a larger group
+    contributes a random subset without repetition (drawn afresh per epoch, seeded by (seed, e)).
     """
 
     pool: np.ndarray
@@ -567,11 +572,19 @@ class StepSampler:
     seed: int
     world_size: int = 1
     rank: int = 0
+    groups: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         self.pool = np.asarray(self.pool, dtype=np.int64)
         if len(self.pool) == 0:
             raise ConfigError("no training frames: the training split is empty")
+        if self.groups is not None:
+            self.groups = np.asarray(self.groups, dtype=np.int64)
+            if self.groups.shape != self.pool.shape:
+                raise ConfigError(
+                    f"groups has shape {self.groups.shape} but the pool {self.pool.shape}; "
+                    "pass one group id per pool frame"
+                )
         if self.batch_size < 1:
             raise ConfigError(f"batch_size={self.batch_size} must be >= 1")
         if not 0 <= self.rank < self.world_size:
@@ -587,9 +600,26 @@ class StepSampler:
         if perm is None:
             if len(self._perms) > 4:
                 self._perms.pop(min(self._perms))
-            perm = np.random.default_rng([int(self.seed), int(epoch), 0xB47C]).permutation(len(self.pool))
+            rng = np.random.default_rng([int(self.seed), int(epoch), 0xB47C])
+            if self.groups is None:
+                perm = rng.permutation(len(self.pool))
+            else:
+                perm = rng.permutation(self._balanced_positions(rng))
             self._perms[epoch] = perm
         return perm
+
+    def _balanced_positions(self, rng: np.random.Generator) -> np.ndarray:
+        """Pool positions of one group-balanced epoch (``len(pool)`` of them, unordered)."""
+        ids = np.unique(self.groups)
+        share = np.full(len(ids), len(self.pool) // len(ids), dtype=np.int64)
+        share[: len(self.pool) % len(ids)] += 1
+        parts = []
+        for g, want in zip(ids, share):
+            members = np.flatnonzero(self.groups == g)
+            reps, rest = divmod(int(want), len(members))
+            parts.extend([members] * reps)
+            parts.append(rng.choice(members, size=rest, replace=False))
+        return np.concatenate(parts)
 
     def global_rows(self, step: int) -> np.ndarray:
         """Dataset rows of the whole global batch of ``step`` (0-based), shape (G,)."""

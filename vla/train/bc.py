@@ -208,8 +208,14 @@ class _Trainer:
 
         n_val = cfg.val_episodes if cfg.val_episodes is not None else int(cfg.val_fraction * ds.num_episodes)
         self.train_eps, self.val_eps = split_episodes(ds.num_episodes, n_val, cfg.seed)
+        train_rows = ds.frames_of(self.train_eps)
         self.sampler = StepSampler(
-            ds.frames_of(self.train_eps), cfg.batch_size, cfg.seed, world_size=dist.world_size, rank=dist.rank
+            train_rows,
+            cfg.batch_size,
+            cfg.seed,
+            world_size=dist.world_size,
+            rank=dist.rank,
+            groups=ds.task_index[train_rows] if cfg.task_balance else None,
         )
         self.val_rows = eval_rows(ds.frames_of(self.val_eps), cfg.val_samples)
 
@@ -225,7 +231,6 @@ class _Trainer:
                 source=" + ".join(str(d / "meta" / "stats.json") for d in datasets),
             )
             if cfg.policy.action_frame == "delta":  # bounds of a_k - s over the training chunks
-                train_rows = ds.frames_of(self.train_eps)
                 action_rows, is_pad = ds.chunk_indices(train_rows)
                 self.normalization = self.normalization.with_chunk_deltas(
                     ds.states[train_rows], ds.actions[action_rows], ~is_pad
@@ -405,7 +410,8 @@ class _Trainer:
             print(
                 f"train {cfg.policy_name} ({num_params / 1e6:.2f}M params) on {self.ds.name}: "
                 f"{len(self.train_eps)} train / {len(self.val_eps)} val episodes, "
-                f"{self.sampler.pool.size} frames; "
+                f"{self.sampler.pool.size} frames"
+                f"{self._balance_note()}; "
                 f"updates {step}->{target} of {cfg.steps}, batch {cfg.batch_size} x {dist.world_size}, "
                 f"device {self.device}, amp {'bf16' if self.amp_dtype is not None else 'off'}"
             )
@@ -525,6 +531,14 @@ class _Trainer:
             f"{what} is {value} at update {step}: training stopped ({kept}); lower lr, enable grad_clip "
             "or check the dataset"
         )
+
+    def _balance_note(self) -> str:
+        """`` drawn task-balanced (N tasks: f1, f2, ... frames)`` when ``task_balance`` is on, else ``""``."""
+        groups = self.sampler.groups
+        if groups is None:
+            return ""
+        counts = np.unique(groups, return_counts=True)[1]
+        return f" drawn task-balanced ({len(counts)} tasks: {', '.join(map(str, counts))} frames)"
 
     def _last_checkpoint(self) -> Path | None:
         last = self.ckpt_dir / "last"

@@ -45,6 +45,9 @@ class TrainConfig:
     driven_chunk: in DAgger frames a trained policy drove (the dataset's ``aux.driven``), ``first`` trains
         only chunk step 0 (the expert's answer to that state; its later labels follow the policy's own
         path) and ``all`` every step, as in expert frames. No effect on datasets without ``aux.driven``.
+    task_balance: draw each task's frames equally often (``StepSampler`` groups by the frames' task): an
+        epoch keeps its length, a task with fewer frames is repeated and a larger one subsampled afresh
+        per epoch. False: every training frame once per epoch, so tasks weigh by their frame counts.
     seed: seeds the model init, the episode split, the batch stream and augmentation: the frames of
         update s are a pure function of (seed, s).
     lr, weight_decay, warmup_steps, min_lr_ratio: AdamW (decay on weight matrices only) with linear
@@ -108,6 +111,7 @@ class TrainConfig:
     cache_dir: str | None = None
     init_from: str | None = None
     driven_chunk: str = "first"
+    task_balance: bool = False
     resume: bool = False
     overwrite: bool = False
     progress: bool = True
