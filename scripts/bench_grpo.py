@@ -107,12 +107,13 @@ def averaged_checkpoint(run_dir: Path, it: int, window: int, out: Path) -> Path 
     max(1, it - window + 1)..it (those present; None when none is), reused when it already averages
     exactly those."""
     from vla.policies import average_checkpoints, read_meta
+    from vla.policies.checkpoint import step_dir_name
 
-    members = [run_dir / "checkpoints" / f"{i:06d}" for i in range(max(1, it - window + 1), it + 1)]
+    members = [run_dir / "checkpoints" / step_dir_name(i) for i in range(max(1, it - window + 1), it + 1)]
     members = [m.resolve() for m in members if m.exists()]
     if not members:
         return None
-    dest = out / f"averaged{window}" / f"{it:06d}"
+    dest = out / f"averaged{window}" / step_dir_name(it)
     if dest.exists() and read_meta(dest).get("averaged_from") == [str(m) for m in members]:
         return dest
     # an average of other members (a run that went on) is replaced
@@ -391,12 +392,14 @@ def main() -> None:
     rows = [r for r in rows if r["iteration"] <= last_it]
 
     console.rule("3. greedy eval of GRPO checkpoints (same seeds)")
+    from vla.policies.checkpoint import step_dir_name
+
     wanted = {last_it} | {it for it in earlier_evals if 0 < it <= last_it}  # and earlier segments' last
     if args.eval_every > 0:
         wanted |= {i for i in range(args.eval_every, last_it + 1, args.eval_every)}
     evals: dict[int, dict] = {0: base}
     for it in sorted(wanted):
-        ck = run_dir / "checkpoints" / f"{it:06d}"
+        ck = run_dir / "checkpoints" / step_dir_name(it)
         if ck.exists():
             if args.test == "all" or it == last_it:
                 evals[it] = eval_once(ck, out / f"eval_it{it:03d}", args)
@@ -433,7 +436,7 @@ def main() -> None:
         n_val = _episodes(args, args.val_seed)
         if plain:
             if best not in evals:  # --test selected: its test eval comes only now
-                ck = run_dir / "checkpoints" / f"{best:06d}"
+                ck = run_dir / "checkpoints" / step_dir_name(best)
                 evals[best] = eval_once(ck, out / f"eval_it{best:03d}", args)
             val_best, test_best, name = vals[best], evals[best], f"iteration {best}"
         else:

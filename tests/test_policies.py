@@ -593,6 +593,28 @@ def test_average_checkpoints_is_the_mean_of_the_weights_and_refuses_other_polici
     assert not (tmp_path / "avg" / "000009").exists()
 
 
+def test_bench_grpo_averages_the_last_iterations_and_reuses_or_replaces_it(tmp_path: Path, data):
+    """``scripts/bench_grpo.py``'s window average: the iterations present among the last ``window`` (1-based),
+    at ``<out>/averaged<window>/<iteration>``; reused while it averages the same members, replaced when
+    the run went on."""
+    _, norm = data
+    bench = load_script("bench_grpo")
+    run = tmp_path / "grpo"
+    paths = [
+        save_checkpoint(run / "checkpoints", build("tiny_tokens", norm, seed=s), step=s + 1) for s in (0, 1)
+    ]
+    assert bench.averaged_checkpoint(run, 5, window=2, out=tmp_path) is None  # neither 4 nor 5 exists
+    out = bench.averaged_checkpoint(run, 2, window=3, out=tmp_path)
+    assert out == tmp_path / "averaged3" / "000002"
+    assert read_meta(out)["averaged_from"] == [str(p.resolve()) for p in paths]
+    stamp = (out / "model.safetensors").stat().st_mtime_ns
+    assert bench.averaged_checkpoint(run, 2, window=3, out=tmp_path) == out
+    assert (out / "model.safetensors").stat().st_mtime_ns == stamp  # reused, not rewritten
+    (run / "checkpoints" / "000001").rename(run / "checkpoints" / "gone")
+    assert bench.averaged_checkpoint(run, 2, window=3, out=tmp_path) == out
+    assert read_meta(out)["averaged_from"] == [str(paths[1].resolve())]
+
+
 def test_average_checkpoints_script_writes_the_mean_and_refuses_to_overwrite(tmp_path: Path, data, capsys):
     """``scripts/average_checkpoints.py``: the mean lands at the last checkpoint's step; an existing output,
     a checkpoint named twice or a missing one exit 2 with a one-line error and write nothing."""
