@@ -29,6 +29,33 @@
 #   vla pipeline experiment=act_film_multi300_novae_bottle 'only=[collect,convert]'       (bottle, 3000..)
 #   vla pipeline experiment=act_film_multi300_novae_balanced
 # Planned in session 47 before it ran.
+# Measured (session 47, 2-core AMD EPYC): train 43.4 min (2,604 s, 12,000 updates, 0.217 s each on average:
+# after the first few hundred the CPU was faster again, though 17,000 at that mean would still have been
+# 61.5 min) plus 13 s of set-up; 1.17 epochs of 2,212 training episodes and 656,199 frames, drawn
+# task-balanced (the run's first line: 91,647, 92,200, 149,925, 148,450 and 173,977 frames per task);
+# validation L1 0.0254, target error 2.58 cm (novae_bottle at update 12,750: 0.0227, 2.60). Greedy, the
+# ensemble m=0.1.
+#   selection, validation seeds 200000.. (100 per condition, 20 per task), nominal + randomized: update
+#     9,000 51 + 26 = 77; 12,000 51 + 30 = 81; the average of 6,000, 9,000 and 12,000 45 + 24 = 69. By the
+#     rule the final checkpoint is the result (novae_bottle's final scored 117 on these seeds, its update
+#     12,750 83).
+#   test seeds from 100000, 100 per task, paired by seed (McNemar):
+#   nominal: 296/500 (59.2%, CI 54.8-63.4%; cup 72, box 72, bottle 63, move cup 63, move box 26) against
+#     novae_bottle's 340 (66 won, 110 lost; chi2 10.5) and novae_18k's average's 365 (62 won, 131 lost;
+#     chi2 24.0). The cup's no_grasp fell from 28 to 6, but the box's rose (pick box 28 against 23, move
+#     box 52 against 34). no_grasp 87, knocked_over 87 (the bottle 35), dropped 22, stopped_short 7,
+#     timeout 1, wrong_object 0; 3.83 ms p50 (beside a test run).
+#   randomized: 168/500 (33.6%, CI 29.6-37.9%; cup 36, box 56, bottle 26, move cup 37, move box 13)
+#     against novae_bottle's 240 (49 won, 121 lost; chi2 29.7) and novae_randomized_1000's 268 (43 won,
+#     143 lost; chi2 52.7); no_grasp 152 (move box 63, pick box 44, cup 33), knocked_over 129 (the bottle
+#     62), stopped_short 32, dropped 12, timeout 7, wrong_object 0; 3.84 ms p50.
+# Reading: worse everywhere but the cup. Two changes ran together, so this does not price the balance
+# alone: the sampling, and 12,000 updates in place of 17,000. The update cut is a likely part of it: this
+# run saw 1.17 passes of its data, where every single ACT checkpoint here above 330/500 nominal saw
+# 1.39-1.85 (novae 1.85, novae_18k's update 9,000 1.39, novae_bottle 1.66), and its final checkpoint
+# scored on the validation seeds no better than novae_bottle's mid-schedule update 12,750 (81 against
+# 83). On a day when the CPU runs these updates at 0.18 s, 60 minutes allow novae_bottle's 17,000, and a
+# task-balanced run at that count is what would isolate the sampling.
 name: act_film_multi300_novae_balanced
 root: data/experiments/act_film_multi300_novae_balanced
 stages:
