@@ -18,7 +18,7 @@ from safetensors.torch import load_file
 from script_loader import load_script
 
 from vla.data.dataset import AugmentConfig, ChunkDataset, split_episodes
-from vla.errors import DataError
+from vla.errors import ConfigError, DataError
 from vla.policies.checkpoint import load_policy, load_train_state, unaveraged_checkpoint
 from vla.train.bc import NonFiniteLoss, train
 from vla.train.config import TrainConfig
@@ -381,8 +381,6 @@ def test_resume_on_a_dataset_of_another_image_size_is_refused(dataset, tmp_path)
 def test_init_from_fine_tunes_a_checkpoint_and_keeps_its_bounds(tmp_path):
     """``init_from``: the run starts from the checkpoint's weights and keeps its action/state bounds (what
     its outputs mean) on a dataset with other statistics; another policy config is refused in one line."""
-    from vla.errors import ConfigError
-
     base = tmp_path / "base"
     first = lerobot_dataset(tmp_path / "first", episodes=2, frames=8, size=32)
     train(make_cfg(first, base, steps=4, save_every=0, val_episodes=0))
@@ -466,6 +464,14 @@ def test_task_balance_draws_each_task_equally(dataset, tmp_path, capsys):
     ), out
     assert plain.losses != balanced.losses
     assert "task_balance: true" in (tmp_path / "balanced" / "config.yaml").read_text()
+    # a resume must keep the batch stream: toggling the option is refused in one line
+    for out, balance in (("balanced", False), ("plain", True)):
+        cfg = make_cfg(
+            dataset, tmp_path / out, steps=6, save_every=0, val_episodes=1, task_balance=balance, resume=True
+        )
+        with pytest.raises(ConfigError, match=f"resume with task_balance={str(not balance).lower()}") as info:
+            train(cfg)
+        assert "\n" not in str(info.value)
 
 
 def test_background_batch_threads_give_the_same_run(dataset, tmp_path):

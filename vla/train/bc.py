@@ -382,6 +382,12 @@ class _Trainer:
         step = int(meta["step"])
         if int(state["sampler"]["step"]) != step:
             raise DataError(f"resume: {ckpt} meta step {step} disagrees with its train state")
+        balanced = bool(state["sampler"].get("task_balance", False))  # absent: written before the option
+        if balanced != self.cfg.task_balance:
+            raise ConfigError(
+                f"resume: {ckpt} was trained with task_balance={str(balanced).lower()}; "
+                f"resume with task_balance={str(balanced).lower()} to continue its batch stream"
+            )
         return step
 
     # ------------------------------------------------------------------ loop
@@ -588,6 +594,7 @@ class _Trainer:
                     "step": step,
                     "batch_size": self.cfg.batch_size,
                     "world_size": self.dist.world_size,
+                    "task_balance": self.cfg.task_balance,
                 },
                 "ema": None if self.ema is None else {"decay": self.ema.decay, "updates": self.ema.updates},
                 "model": None if self.ema is None else self.model.state_dict(),
