@@ -49,6 +49,9 @@
 #     against novae_bottle's 240 (49 won, 121 lost; chi2 29.7) and novae_randomized_1000's 268 (43 won,
 #     143 lost; chi2 52.7); no_grasp 152 (move box 63, pick box 44, cup 33), knocked_over 129 (the bottle
 #     62), stopped_short 32, dropped 12, timeout 7, wrong_object 0; 3.84 ms p50.
+#   held-out paraphrases: 313/500 (62.6%, CI 58.3-66.7%; cup 65, box 85, bottle 70, move cup 71, move box
+#     22) against novae_bottle's 336 (63 won, 86 lost; chi2 3.2) and its own 296 on the training wording
+#     (54 won, 37 lost; chi2 2.8); wrong_object 0; 4.07 ms p50.
 # Reading: worse everywhere but the cup. Two changes ran together, so this does not price the balance
 # alone: the sampling, and 12,000 updates in place of 17,000. The update cut is a likely part of it: this
 # run saw 1.17 passes of its data, where every single ACT checkpoint here above 330/500 nominal saw
