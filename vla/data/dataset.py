@@ -585,6 +585,8 @@ class StepSampler:
                     f"groups has shape {self.groups.shape} but the pool {self.pool.shape}; "
                     "pass one group id per pool frame"
                 )
+            # the pool positions of each group, in group-id order (fixed for the run; drawn from per epoch)
+            self._members = [np.flatnonzero(self.groups == g) for g in np.unique(self.groups)]
         if self.batch_size < 1:
             raise ConfigError(f"batch_size={self.batch_size} must be >= 1")
         if not 0 <= self.rank < self.world_size:
@@ -608,14 +610,18 @@ class StepSampler:
             self._perms[epoch] = perm
         return perm
 
+    @property
+    def group_sizes(self) -> list[int]:
+        """Pool frames per group, in group-id order (empty without ``groups``)."""
+        return [len(m) for m in self._members] if self.groups is not None else []
+
     def _balanced_positions(self, rng: np.random.Generator) -> np.ndarray:
         """Pool positions of one group-balanced epoch (``len(pool)`` of them, unordered)."""
-        ids = np.unique(self.groups)
-        share = np.full(len(ids), len(self.pool) // len(ids), dtype=np.int64)
-        share[: len(self.pool) % len(ids)] += 1
+        n_groups = len(self._members)
+        share = np.full(n_groups, len(self.pool) // n_groups, dtype=np.int64)
+        share[: len(self.pool) % n_groups] += 1
         parts = []
-        for g, want in zip(ids, share):
-            members = np.flatnonzero(self.groups == g)
+        for members, want in zip(self._members, share):
             reps, rest = divmod(int(want), len(members))
             parts.extend([members] * reps)
             parts.append(rng.choice(members, size=rest, replace=False))

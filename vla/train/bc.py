@@ -540,10 +540,9 @@ class _Trainer:
 
     def _balance_note(self) -> str:
         """`` drawn task-balanced (N tasks: f1, f2, ... frames)`` when ``task_balance`` is on, else ``""``."""
-        groups = self.sampler.groups
-        if groups is None:
+        counts = self.sampler.group_sizes
+        if not counts:
             return ""
-        counts = np.unique(groups, return_counts=True)[1]
         return f" drawn task-balanced ({len(counts)} tasks: {', '.join(map(str, counts))} frames)"
 
     def _last_checkpoint(self) -> Path | None:
