@@ -1,0 +1,170 @@
+# @package _global_
+# Issue 5: act_film_multi300_novae_18k's recipe and data with a longer chunk, k = 75 (2.5 s at 30 Hz) in
+# place of 50 (1.67 s). The chunk length has been the largest single lever here: 51, 168 and 280/500
+# nominal for k = 10, 30 and 50 (sessions 31, 34, 35; with the CVAE). k = 100 (session 37) scored 209/500,
+# but with 6,000 updates against k = 50's 10,000 and the CVAE, so the schedule and the chunk were not
+# separated. Without the CVAE an update is cheaper, so a longer chunk now fits a useful schedule within
+# the hour. Side by side today (a throwaway timing with scripts/_benchenv's synthetic update, batch 64,
+# 2 threads, medians of 3 alternating rounds of 10): k = 50 227 ms, k = 75 255 ms, k = 100 341 ms per
+# update. k = 75 is ACT's own chunk length in seconds (100 steps at 50 Hz = 2 s) rounded up, and costs
+# 12% more than k = 50. ACT's paper finds the chunk its largest ablation, best near 2 s.
+# Data: novae_18k's two datasets (the 941 nominal and 468 randomized DART demos), where its checkpoint
+# average scored the most nominal successes of any ACT here chosen without the test seeds (365/500).
+# Updates: 14,000 (about 2.2 epochs of the two datasets; novae_18k's best checkpoints saw 1.39-2.78).
+# Rule, set before it runs: if the first 300 updates average more than 0.244 s each (14,000 would pass
+# 57 min), the run is stopped and restarted with the steps cut to fit 57 min at that rate, in thousands,
+# its checkpoints at quarters; the cut is committed before the restart.
+# Selection, set before the run, on 100 validation episodes per condition (seeds 200000.., 20 per task;
+# nominal plus randomized; a tie goes to the later candidate): the checkpoints at 10,500 and 14,000
+# updates, and the uniform average of the weights at 7,000, 10,500 and 14,000 (what won in novae_18k).
+# The candidate with the most successes is the result; the test-seed evals below name the final one, and
+# a winner that is not the final one gets its own test-seed evals, added before they run.
+# The ensemble keeps m = 0.1 (weights exp(-m i), i = 0 the oldest prediction; at k = 75 the newest of 75
+# predictions weighs 0.0006 of the oldest, at k = 50 0.007).
+# All else as novae_18k: one process, 2 threads, batch 64, no CVAE, FiLM, MiniLM, the auxiliary target
+# loss, the model, seed 0, lr 3e-4 with warmup and cosine.
+#   vla pipeline experiment=tiny_aux_multi300 'only=[collect,convert]'                  (the nominal dataset)
+#   vla pipeline experiment=act_film_multi300_randomized_mix 'only=[collect,convert]'     (randomized, 1000..)
+#   vla pipeline experiment=act_film_multi300_novae_chunk75
+# Planned in session 48 before it ran.
+name: act_film_multi300_novae_chunk75
+root: data/experiments/act_film_multi300_novae_chunk75
+stages:
+  - train:
+      policy: act
+      chunk_size: 75
+      policy.language: minilm
+      policy.aux_target_weight: 1.0
+      policy.film: true
+      policy.use_vae: false
+      policy.small_cnn_channels: [16, 32, 64, 64]
+      policy.dim_model: 128
+      policy.n_heads: 4
+      policy.dim_feedforward: 512
+      policy.n_encoder_layers: 2
+      policy.n_decoder_layers: 1
+      policy.n_vae_encoder_layers: 2
+      dataset:
+        - data/experiments/tiny_aux_multi300/lerobot
+        - data/experiments/act_film_multi300_randomized_mix/lerobot
+      out: ${root}/act_film
+      steps: 14000
+      batch_size: 64
+      val_episodes: 50
+      val_every: 3500
+      save_every: 3500
+      threads: 2
+      seed: 0
+  # Checkpoint selection on validation seeds (200000.., 20 per task), never on the test seeds.
+  - eval:
+      checkpoint: ${root}/act_film/checkpoints/010500
+      task: all
+      condition: nominal
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/select_nominal_update10500
+  - eval:
+      checkpoint: ${root}/act_film/checkpoints/010500
+      task: all
+      condition: randomized
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/select_randomized_update10500
+  - eval:
+      checkpoint: ${root}/act_film/checkpoints/014000
+      task: all
+      condition: nominal
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/select_nominal_update14000
+  - eval:
+      checkpoint: ${root}/act_film/checkpoints/014000
+      task: all
+      condition: randomized
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/select_randomized_update14000
+  # The uniform average of the three checkpoints' weights (made after training, before its evals):
+  #   .venv/bin/python scripts/average_checkpoints.py \
+  #     data/experiments/act_film_multi300_novae_chunk75/act_film/checkpoints/{007000,010500,014000} \
+  #     --out data/experiments/act_film_multi300_novae_chunk75/averaged
+  - eval:
+      checkpoint: ${root}/averaged/014000
+      task: all
+      condition: nominal
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/select_nominal_averaged
+  - eval:
+      checkpoint: ${root}/averaged/014000
+      task: all
+      condition: randomized
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/select_randomized_averaged
+  # The test seeds (100000.., 100 per task): the final checkpoint.
+  - eval:
+      checkpoint: ${root}/act_film
+      task: all
+      condition: nominal
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: true
+      video_episodes: 1
+      out: ${root}/eval/nominal_ensemble0.1
+  - eval:
+      checkpoint: ${root}/act_film
+      task: all
+      condition: randomized
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/randomized_ensemble0.1
+  - eval:
+      checkpoint: ${root}/act_film
+      task: all
+      instructions: heldout
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/heldout_paraphrases_ensemble0.1
