@@ -14,6 +14,10 @@
 # Rule, set before it runs: if the first 300 updates average more than 0.244 s each (14,000 would pass
 # 57 min), the run is stopped and restarted with the steps cut to fit 57 min at that rate, in thousands,
 # its checkpoints at quarters; the cut is committed before the restart.
+# Cut by that rule: the first 370 updates ran at 0.30 s each (0.33 s from the start; 218-246 samples/s),
+# so 14,000 would take about 70 min. That run was stopped and deleted; this one trains 11,000 updates
+# (55 min at 0.30 s; 1.71 epochs of 412,178 training frames), checkpoints every 2,750. The candidates
+# are then the checkpoints at 8,250 and 11,000 and the average of 5,500, 8,250 and 11,000.
 # Selection, set before the run, on 100 validation episodes per condition (seeds 200000.., 20 per task;
 # nominal plus randomized; a tie goes to the later candidate): the checkpoints at 10,500 and 14,000
 # updates, and the uniform average of the weights at 7,000, 10,500 and 14,000 (what won in novae_18k).
@@ -48,16 +52,16 @@ stages:
         - data/experiments/tiny_aux_multi300/lerobot
         - data/experiments/act_film_multi300_randomized_mix/lerobot
       out: ${root}/act_film
-      steps: 14000
+      steps: 11000
       batch_size: 64
       val_episodes: 50
-      val_every: 3500
-      save_every: 3500
+      val_every: 2750
+      save_every: 2750
       threads: 2
       seed: 0
   # Checkpoint selection on validation seeds (200000.., 20 per task), never on the test seeds.
   - eval:
-      checkpoint: ${root}/act_film/checkpoints/010500
+      checkpoint: ${root}/act_film/checkpoints/008250
       task: all
       condition: nominal
       episodes: 100
@@ -67,9 +71,9 @@ stages:
       executor: ensemble
       executor.m: 0.1
       video: false
-      out: ${root}/eval/select_nominal_update10500
+      out: ${root}/eval/select_nominal_update8250
   - eval:
-      checkpoint: ${root}/act_film/checkpoints/010500
+      checkpoint: ${root}/act_film/checkpoints/008250
       task: all
       condition: randomized
       episodes: 100
@@ -79,9 +83,9 @@ stages:
       executor: ensemble
       executor.m: 0.1
       video: false
-      out: ${root}/eval/select_randomized_update10500
+      out: ${root}/eval/select_randomized_update8250
   - eval:
-      checkpoint: ${root}/act_film/checkpoints/014000
+      checkpoint: ${root}/act_film/checkpoints/011000
       task: all
       condition: nominal
       episodes: 100
@@ -91,9 +95,9 @@ stages:
       executor: ensemble
       executor.m: 0.1
       video: false
-      out: ${root}/eval/select_nominal_update14000
+      out: ${root}/eval/select_nominal_update11000
   - eval:
-      checkpoint: ${root}/act_film/checkpoints/014000
+      checkpoint: ${root}/act_film/checkpoints/011000
       task: all
       condition: randomized
       episodes: 100
@@ -103,13 +107,13 @@ stages:
       executor: ensemble
       executor.m: 0.1
       video: false
-      out: ${root}/eval/select_randomized_update14000
+      out: ${root}/eval/select_randomized_update11000
   # The uniform average of the three checkpoints' weights (made after training, before its evals):
   #   .venv/bin/python scripts/average_checkpoints.py \
-  #     data/experiments/act_film_multi300_novae_chunk75/act_film/checkpoints/{007000,010500,014000} \
+  #     data/experiments/act_film_multi300_novae_chunk75/act_film/checkpoints/{005500,008250,011000} \
   #     --out data/experiments/act_film_multi300_novae_chunk75/averaged
   - eval:
-      checkpoint: ${root}/averaged/014000
+      checkpoint: ${root}/averaged/011000
       task: all
       condition: nominal
       episodes: 100
@@ -121,7 +125,7 @@ stages:
       video: false
       out: ${root}/eval/select_nominal_averaged
   - eval:
-      checkpoint: ${root}/averaged/014000
+      checkpoint: ${root}/averaged/011000
       task: all
       condition: randomized
       episodes: 100
