@@ -24,7 +24,10 @@
 # The candidate with the most successes is the result; the test-seed evals below name the final one, and
 # a winner that is not the final one gets its own test-seed evals, added before they run.
 # The ensemble keeps m = 0.1 (weights exp(-m i), i = 0 the oldest prediction; at k = 75 the newest of 75
-# predictions weighs 0.0006 of the oldest, at k = 50 0.007).
+# predictions weighs 0.0006 of the oldest, at k = 50 0.007). Rule, added while it trained, before any
+# eval: the selected candidate is also scored on the same validation seeds with m = 0.067, which keeps
+# k = 50's m k = 5 (the newest prediction weighs 0.007 of the oldest again); if it scores more, the
+# test-seed evals use it (stages added before they run; a tie keeps m = 0.1).
 # All else as novae_18k: one process, 2 threads, batch 64, no CVAE, FiLM, MiniLM, the auxiliary target
 # loss, the model, seed 0, lr 3e-4 with warmup and cosine.
 #   vla pipeline experiment=tiny_aux_multi300 'only=[collect,convert]'                  (the nominal dataset)
