@@ -139,6 +139,31 @@ stages:
       executor.m: 0.1
       video: false
       out: ${root}/eval/select_randomized_averaged
+  # The selected candidate (the average: 30 + 37 = 67) with m = 0.067, by the rule in the header.
+  - eval:
+      checkpoint: ${root}/averaged/011000
+      task: all
+      condition: nominal
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.067
+      video: false
+      out: ${root}/eval/select_nominal_averaged_m0.067
+  - eval:
+      checkpoint: ${root}/averaged/011000
+      task: all
+      condition: randomized
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.067
+      video: false
+      out: ${root}/eval/select_randomized_averaged_m0.067
   # The test seeds (100000.., 100 per task): the final checkpoint.
   - eval:
       checkpoint: ${root}/act_film
