@@ -164,9 +164,13 @@ stages:
       executor.m: 0.067
       video: false
       out: ${root}/eval/select_randomized_averaged_m0.067
-  # The test seeds (100000.., 100 per task): the final checkpoint.
+  # The test seeds (100000.., 100 per task): the selected candidate, the average with m = 0.067 (33 + 40
+  # = 73 on the validation seeds, against 30 + 37 at m = 0.1). Only the nominal condition: on the same
+  # validation seeds the selected candidate scores about half of novae_18k's average (69 + 57 = 126), so
+  # this run cannot reach a target novae_18k misses, and the randomized and paraphrase evals (35 min) gave
+  # way to other measurements in session 48.
   - eval:
-      checkpoint: ${root}/act_film
+      checkpoint: ${root}/averaged/011000
       task: all
       condition: nominal
       episodes: 500
@@ -174,29 +178,7 @@ stages:
       workers: 2
       sim.image_size: 64
       executor: ensemble
-      executor.m: 0.1
+      executor.m: 0.067
       video: true
       video_episodes: 1
-      out: ${root}/eval/nominal_ensemble0.1
-  - eval:
-      checkpoint: ${root}/act_film
-      task: all
-      condition: randomized
-      episodes: 500
-      seed: 100000
-      workers: 2
-      sim.image_size: 64
-      executor: ensemble
-      executor.m: 0.1
-      out: ${root}/eval/randomized_ensemble0.1
-  - eval:
-      checkpoint: ${root}/act_film
-      task: all
-      instructions: heldout
-      episodes: 500
-      seed: 100000
-      workers: 2
-      sim.image_size: 64
-      executor: ensemble
-      executor.m: 0.1
-      out: ${root}/eval/heldout_paraphrases_ensemble0.1
+      out: ${root}/eval/nominal_ensemble0.067_averaged
