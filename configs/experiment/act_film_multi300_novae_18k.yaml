@@ -314,3 +314,54 @@ stages:
       executor.m: 0.1
       video: false
       out: ${root}/eval/heldout_paraphrases_ensemble0.1_averaged
+  # Added in session 48, before they ran: the selected average with the ensemble's m at 0.05 and 0.2 on
+  # the same validation seeds (m = 0.1 scored 69 + 57 = 126 there), to see how much the coefficient leaves
+  # on the table for the best nominal policy.
+  - eval:
+      checkpoint: ${root}/averaged/018000
+      task: all
+      condition: nominal
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.05
+      video: false
+      out: ${root}/eval/select_nominal_averaged_m0.05
+  - eval:
+      checkpoint: ${root}/averaged/018000
+      task: all
+      condition: randomized
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.05
+      video: false
+      out: ${root}/eval/select_randomized_averaged_m0.05
+  - eval:
+      checkpoint: ${root}/averaged/018000
+      task: all
+      condition: nominal
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.2
+      video: false
+      out: ${root}/eval/select_nominal_averaged_m0.2
+  - eval:
+      checkpoint: ${root}/averaged/018000
+      task: all
+      condition: randomized
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.2
+      video: false
+      out: ${root}/eval/select_randomized_averaged_m0.2
