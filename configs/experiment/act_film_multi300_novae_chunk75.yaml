@@ -34,6 +34,26 @@
 #   vla pipeline experiment=act_film_multi300_randomized_mix 'only=[collect,convert]'     (randomized, 1000..)
 #   vla pipeline experiment=act_film_multi300_novae_chunk75
 # Planned in session 48 before it ran.
+# Measured (session 48, 2-core AMD EPYC): train 49.1 min (2,949 s; 11,000 updates at a mean of 0.266 s,
+# nothing else running), 1.71 epochs of 1,359 training episodes and 412,178 frames; validation L1 0.0266 and
+# target error 2.66 cm (over 75-step chunks, so the L1 is not comparable to k = 50's). Greedy, the ensemble.
+#   selection, validation seeds 200000.. (100 per condition, 20 per task), nominal + randomized, m = 0.1:
+#     update 8,250 36 + 28 = 64; 11,000 27 + 31 = 58; the average of 5,500, 8,250 and 11,000 30 + 37 = 67,
+#     the selected candidate. With m = 0.067 the average scores 33 + 40 = 73, so the test eval uses it.
+#     novae_18k's average scored 69 + 57 = 126 on these seeds (by seed, nominal: it won 41, lost 2;
+#     randomized: 30 won, 10 lost). Knocked over: 56 and 43 of 100, against novae_18k's 26 and 27.
+#   test seeds from 100000, 100 per task, paired by seed (McNemar), the average with m = 0.067:
+#   nominal: 157/500 (31.4%, CI 27.5-35.6%; cup 21, box 53, bottle 2, move cup 33, move box 48) against
+#     novae_18k's average's 365 (by seed 12 won, 220 lost; chi2 184.7); knocked_over 256 (the bottle 90,
+#     the cup 68, move cup 57), no_grasp 67, stopped_short 13, dropped 5, timeout 2, wrong_object 0;
+#     4.14 ms p50 per call.
+# Reading: at k = 75 the policy knocks objects over about twice as often as at k = 50 on the same data,
+# and the longer chunk is far worse, not a step toward 80%. The schedule does not explain it: novae
+# (session 43: k = 50, the same two datasets, 12,000 updates, 1.86 epochs) scored 348/500. With the ensemble, each executed action is
+# the weighted mean of predictions made up to 75 steps (2.5 s) before; at m = 0.1 the oldest ones weigh
+# most, and m = 0.067 helped only within noise (+6 of 200). So on this hour's schedule the chunk's optimum
+# is near k = 50 (k = 30, 50, 75 and 100 have now scored 168, 280-365, 157 and 209 of 500 nominal, across
+# recipes).
 name: act_film_multi300_novae_chunk75
 root: data/experiments/act_film_multi300_novae_chunk75
 stages:
