@@ -62,9 +62,9 @@
 # worse on the randomized ones): the second half of the schedule traded nominal success away. Picked
 # among the run's checkpoints on the test seeds, the 368 and 356 are slightly optimistic.
 # Session 48, the selected average with other ensemble coefficients on the same validation seeds (100
-# per condition): m = 0.05 68 + 57 = 125 (by seed against m = 0.1, nominal 5 won, 4 lost; randomized 6, 6),
-# m = 0.1 69 + 57 = 126, m = 0.2 66 + 52 = 118 (nominal 8 won, 5 lost; randomized 8, 3; the bottle 3 of
-# 20 against 9). The coefficient is not what keeps this policy from 80%.
+# per condition): m = 0.05 68 + 57 = 125 (by seed, m = 0.1 won 5 and lost 4 nominal, 6 and 6
+# randomized), m = 0.1 69 + 57 = 126, m = 0.2 66 + 52 = 118 (m = 0.1 won 8, lost 5 nominal; 8, 3
+# randomized; the bottle 3 of 20 against 9). The coefficient is not what keeps this policy from 80%.
 name: act_film_multi300_novae_18k
 root: data/experiments/act_film_multi300_novae_18k
 stages:
