@@ -6,8 +6,8 @@
 # separated. Without the CVAE an update is cheaper, so a longer chunk now fits a useful schedule within
 # the hour. Side by side today (a throwaway timing with scripts/_benchenv's synthetic update, batch 64,
 # 2 threads, medians of 3 alternating rounds of 10): k = 50 227 ms, k = 75 255 ms, k = 100 341 ms per
-# update. k = 75 is ACT's own chunk length in seconds (100 steps at 50 Hz = 2 s) rounded up, and costs
-# 12% more than k = 50. ACT's paper finds the chunk its largest ablation, best near 2 s.
+# update. k = 75 is a step past ACT's own chunk in seconds (100 steps at 50 Hz = 2 s, 60 steps here), and
+# costs 12% more than k = 50. ACT's paper finds the chunk its largest ablation, best at 2 s.
 # Data: novae_18k's two datasets (the 941 nominal and 468 randomized DART demos), where its checkpoint
 # average scored the most nominal successes of any ACT here chosen without the test seeds (365/500).
 # Updates: 14,000 (about 2.2 epochs of the two datasets; novae_18k's best checkpoints saw 1.39-2.78).
@@ -49,11 +49,11 @@
 #     4.14 ms p50 per call.
 # Reading: at k = 75 the policy knocks objects over about twice as often as at k = 50 on the same data,
 # and the longer chunk is far worse, not a step toward 80%. The schedule does not explain it: novae
-# (session 43: k = 50, the same two datasets, 12,000 updates, 1.86 epochs) scored 348/500. With the ensemble, each executed action is
-# the weighted mean of predictions made up to 75 steps (2.5 s) before; at m = 0.1 the oldest ones weigh
-# most, and m = 0.067 helped only within noise (+6 of 200). So on this hour's schedule the chunk's optimum
-# is near k = 50 (k = 30, 50, 75 and 100 have now scored 168, 280-365, 157 and 209 of 500 nominal, across
-# recipes).
+# (session 43: k = 50, the same two datasets, 12,000 updates, 1.86 epochs) scored 348/500. With the
+# ensemble, each executed action is the weighted mean of predictions made up to 75 steps (2.5 s) before;
+# at m = 0.1 the oldest ones weigh most, and m = 0.067 helped only within noise (+6 of 200). So on this
+# hour's schedule the chunk's optimum is near k = 50 (k = 30, 50, 75 and 100 have now scored 168,
+# 280-365, 157 and 209 of 500 nominal, across recipes).
 name: act_film_multi300_novae_chunk75
 root: data/experiments/act_film_multi300_novae_chunk75
 stages:
