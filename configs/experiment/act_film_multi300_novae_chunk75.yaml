@@ -46,7 +46,7 @@
 #   nominal: 157/500 (31.4%, CI 27.5-35.6%; cup 21, box 53, bottle 2, move cup 33, move box 48) against
 #     novae_18k's average's 365 (by seed 12 won, 220 lost; chi2 184.7); knocked_over 256 (the bottle 90,
 #     the cup 68, move cup 57), no_grasp 67, stopped_short 13, dropped 5, timeout 2, wrong_object 0;
-#     4.14 ms p50 per call.
+#     4.14 ms p50 per call. Its successes took a median of 346 steps (11.5 s), novae_18k's average's 248.
 # Reading: at k = 75 the policy knocks objects over about twice as often as at k = 50 on the same data,
 # and the longer chunk is far worse, not a step toward 80%. The schedule does not explain it: novae
 # (session 43: k = 50, the same two datasets, 12,000 updates, 1.86 epochs) scored 348/500. With the
