@@ -202,3 +202,16 @@ stages:
       video: true
       video_episodes: 1
       out: ${root}/eval/nominal_ensemble0.067_averaged
+  # Added in session 48 after the nominal eval, before it ran, since the session had the time left: the
+  # same candidate under the randomized condition.
+  - eval:
+      checkpoint: ${root}/averaged/011000
+      task: all
+      condition: randomized
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.067
+      out: ${root}/eval/randomized_ensemble0.067_averaged
