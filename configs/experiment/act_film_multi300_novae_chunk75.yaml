@@ -47,6 +47,10 @@
 #     novae_18k's average's 365 (by seed 12 won, 220 lost; chi2 184.7); knocked_over 256 (the bottle 90,
 #     the cup 68, move cup 57), no_grasp 67, stopped_short 13, dropped 5, timeout 2, wrong_object 0;
 #     4.14 ms p50 per call. Its successes took a median of 346 steps (11.5 s), novae_18k's average's 248.
+#   randomized (added after the nominal eval, before it ran): 155/500 (31.0%, CI 27.1-35.2%; cup 29, box
+#     36, bottle 13, move cup 49, move box 28) against novae_18k's average's 260 (38 won, 143 lost; chi2
+#     59.8) and novae_randomized_1000's 268 (43 won, 156 lost); knocked_over 224, no_grasp 108,
+#     wrong_object 0; 3.97 ms p50.
 # Reading: at k = 75 the policy knocks objects over about twice as often as at k = 50 on the same data,
 # and the longer chunk is far worse, not a step toward 80%. The schedule does not explain it: novae
 # (session 43: k = 50, the same two datasets, 12,000 updates, 1.86 epochs) scored 348/500. With the
@@ -185,10 +189,10 @@ stages:
       video: false
       out: ${root}/eval/select_randomized_averaged_m0.067
   # The test seeds (100000.., 100 per task): the selected candidate, the average with m = 0.067 (33 + 40
-  # = 73 on the validation seeds, against 30 + 37 at m = 0.1). Only the nominal condition: on the same
-  # validation seeds the selected candidate scores about half of novae_18k's average (69 + 57 = 126), so
-  # this run cannot reach a target novae_18k misses, and the randomized and paraphrase evals (35 min) gave
-  # way to other measurements in session 48.
+  # = 73 on the validation seeds, against 30 + 37 at m = 0.1). At first only the nominal condition: on the
+  # same validation seeds the selected candidate scores about half of novae_18k's average (69 + 57 =
+  # 126), so this run cannot reach a target novae_18k misses. The randomized eval was added at the end
+  # (below); the paraphrase eval was not run.
   - eval:
       checkpoint: ${root}/averaged/011000
       task: all
