@@ -1,0 +1,132 @@
+# @package _global_
+# Issue 5: act_film_multi300_novae_18k's recipe and data with one change, no random shift in the image
+# augmentation (augment.shift 0 in place of the default 4 pixels; the colour jitter and the paraphrase
+# replacement stay). Every ACT here trained with the shift, a DrQ-style pad and random crop, and it was never
+# ablated. Its cost is precision: at 64 px and a 60 degree head camera a 4 px shift moves the scene by up
+# to 3.75 degrees, about 4 cm at the table, while most failures of the best policy are knock-overs (109 of
+# 135 for novae_18k's average on the nominal test seeds, the bottle 52) and its validation target error is
+# 2.4 cm. The shift pays where a model sees its data many times; these runs see it under 3 times (2.8
+# epochs). The nominal camera never moves. The randomized one turns by up to 3 degrees and moves by up to
+# 8 mm, and a third of the training demos (the randomized dataset) already hold such cameras, so the
+# randomized condition may lose what the nominal one gains: both are measured.
+# Updates: 18,000 as novae_18k, checkpoints at quarters. Rule, set before it runs: if the first 300 updates
+# average more than 0.19 s each (18,000 would pass 57 min), the run is stopped and restarted with the
+# steps cut to fit 57 min at that rate, in thousands divisible by 4, checkpoints at quarters; the cut is
+# committed before the restart.
+# Selection, set before the run, as novae_18k's and chunk75's: 100 validation episodes per condition
+# (seeds 200000.., 20 per task; nominal plus randomized; a tie goes to the later candidate) for the
+# checkpoints at three quarters and at the end, and the uniform average of the weights at a half, three
+# quarters and the end. The candidate with the most successes gets the test-seed evals (500 seeds from
+# 100000, 100 per task, nominal then randomized), added before they run. The ensemble m = 0.1.
+# All else as novae_18k: one process, 2 threads, batch 64, k = 50, no CVAE, FiLM, MiniLM, the auxiliary
+# target loss, the model, seed 0, lr 3e-4 with warmup and cosine.
+#   vla pipeline experiment=tiny_aux_multi300 'only=[collect,convert]'                  (the nominal dataset)
+#   vla pipeline experiment=act_film_multi300_randomized_mix 'only=[collect,convert]'     (randomized, 1000..)
+#   vla pipeline experiment=act_film_multi300_novae_noshift
+# Planned in session 49 before it ran.
+name: act_film_multi300_novae_noshift
+root: data/experiments/act_film_multi300_novae_noshift
+stages:
+  - train:
+      policy: act
+      chunk_size: 50
+      policy.language: minilm
+      policy.aux_target_weight: 1.0
+      policy.film: true
+      policy.use_vae: false
+      policy.small_cnn_channels: [16, 32, 64, 64]
+      policy.dim_model: 128
+      policy.n_heads: 4
+      policy.dim_feedforward: 512
+      policy.n_encoder_layers: 2
+      policy.n_decoder_layers: 1
+      policy.n_vae_encoder_layers: 2
+      augment.shift: 0
+      dataset:
+        - data/experiments/tiny_aux_multi300/lerobot
+        - data/experiments/act_film_multi300_randomized_mix/lerobot
+      out: ${root}/act_film
+      steps: 18000
+      batch_size: 64
+      val_episodes: 50
+      val_every: 4500
+      save_every: 4500
+      threads: 2
+      seed: 0
+  # Checkpoint selection on validation seeds (200000.., 20 per task), never on the test seeds.
+  - eval:
+      checkpoint: ${root}/act_film/checkpoints/013500
+      task: all
+      condition: nominal
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/select_nominal_update13500
+  - eval:
+      checkpoint: ${root}/act_film/checkpoints/013500
+      task: all
+      condition: randomized
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/select_randomized_update13500
+  - eval:
+      checkpoint: ${root}/act_film/checkpoints/018000
+      task: all
+      condition: nominal
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/select_nominal_update18000
+  - eval:
+      checkpoint: ${root}/act_film/checkpoints/018000
+      task: all
+      condition: randomized
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/select_randomized_update18000
+  # The uniform average of the three checkpoints' weights (made after training, before its evals):
+  #   .venv/bin/python scripts/average_checkpoints.py \
+  #     data/experiments/act_film_multi300_novae_noshift/act_film/checkpoints/{009000,013500,018000} \
+  #     --out data/experiments/act_film_multi300_novae_noshift/averaged
+  - eval:
+      checkpoint: ${root}/averaged/018000
+      task: all
+      condition: nominal
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/select_nominal_averaged
+  - eval:
+      checkpoint: ${root}/averaged/018000
+      task: all
+      condition: randomized
+      episodes: 100
+      seed: 200000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/select_randomized_averaged
