@@ -9,10 +9,16 @@
 # epochs). The nominal camera never moves. The randomized one turns by up to 3 degrees and moves by up to
 # 8 mm, and a third of the training demos (the randomized dataset) already hold such cameras, so the
 # randomized condition may lose what the nominal one gains: both are measured.
-# Updates: 18,000 as novae_18k, checkpoints at quarters. Rule, set before it runs: if the first 300 updates
+# Updates: planned as 18,000, as novae_18k, checkpoints at quarters. Rule, set before it runs: if the first 300 updates
 # average more than 0.19 s each (18,000 would pass 57 min), the run is stopped and restarted with the
 # steps cut to fit 57 min at that rate, in thousands divisible by 4, checkpoints at quarters; the cut is
 # committed before the restart.
+# Cut by that rule: updates 10-310 ran at 0.218 s each, and updates 10-1,610 at 0.236 s (between 0.17 and
+# 0.32 s per 200; the machine is slower today than session 44's 0.159 s). At the rule's 0.218 s, 15,000
+# would fit 57 min, but at the 0.236 s measured over 1,600 updates it would take 59 min, so the cut is
+# to 14,000 (55 min at 0.236 s; about 2.2 epochs), checkpoints every 3,500. That run was stopped at
+# update 1,610 and deleted. The candidates are then the checkpoints at 10,500 and 14,000 and the average
+# of 7,000, 10,500 and 14,000.
 # Selection, set before the run, as novae_18k's and chunk75's: 100 validation episodes per condition
 # (seeds 200000.., 20 per task; nominal plus randomized; a tie goes to the later candidate) for the
 # checkpoints at three quarters and at the end, and the uniform average of the weights at a half, three
@@ -46,16 +52,16 @@ stages:
         - data/experiments/tiny_aux_multi300/lerobot
         - data/experiments/act_film_multi300_randomized_mix/lerobot
       out: ${root}/act_film
-      steps: 18000
+      steps: 14000
       batch_size: 64
       val_episodes: 50
-      val_every: 4500
-      save_every: 4500
+      val_every: 3500
+      save_every: 3500
       threads: 2
       seed: 0
   # Checkpoint selection on validation seeds (200000.., 20 per task), never on the test seeds.
   - eval:
-      checkpoint: ${root}/act_film/checkpoints/013500
+      checkpoint: ${root}/act_film/checkpoints/010500
       task: all
       condition: nominal
       episodes: 100
@@ -65,9 +71,9 @@ stages:
       executor: ensemble
       executor.m: 0.1
       video: false
-      out: ${root}/eval/select_nominal_update13500
+      out: ${root}/eval/select_nominal_update10500
   - eval:
-      checkpoint: ${root}/act_film/checkpoints/013500
+      checkpoint: ${root}/act_film/checkpoints/010500
       task: all
       condition: randomized
       episodes: 100
@@ -77,9 +83,9 @@ stages:
       executor: ensemble
       executor.m: 0.1
       video: false
-      out: ${root}/eval/select_randomized_update13500
+      out: ${root}/eval/select_randomized_update10500
   - eval:
-      checkpoint: ${root}/act_film/checkpoints/018000
+      checkpoint: ${root}/act_film/checkpoints/014000
       task: all
       condition: nominal
       episodes: 100
@@ -89,9 +95,9 @@ stages:
       executor: ensemble
       executor.m: 0.1
       video: false
-      out: ${root}/eval/select_nominal_update18000
+      out: ${root}/eval/select_nominal_update14000
   - eval:
-      checkpoint: ${root}/act_film/checkpoints/018000
+      checkpoint: ${root}/act_film/checkpoints/014000
       task: all
       condition: randomized
       episodes: 100
@@ -101,13 +107,13 @@ stages:
       executor: ensemble
       executor.m: 0.1
       video: false
-      out: ${root}/eval/select_randomized_update18000
+      out: ${root}/eval/select_randomized_update14000
   # The uniform average of the three checkpoints' weights (made after training, before its evals):
   #   .venv/bin/python scripts/average_checkpoints.py \
-  #     data/experiments/act_film_multi300_novae_noshift/act_film/checkpoints/{009000,013500,018000} \
+  #     data/experiments/act_film_multi300_novae_noshift/act_film/checkpoints/{007000,010500,014000} \
   #     --out data/experiments/act_film_multi300_novae_noshift/averaged
   - eval:
-      checkpoint: ${root}/averaged/018000
+      checkpoint: ${root}/averaged/014000
       task: all
       condition: nominal
       episodes: 100
@@ -119,7 +125,7 @@ stages:
       video: false
       out: ${root}/eval/select_nominal_averaged
   - eval:
-      checkpoint: ${root}/averaged/018000
+      checkpoint: ${root}/averaged/014000
       task: all
       condition: randomized
       episodes: 100
