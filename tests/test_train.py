@@ -225,6 +225,13 @@ def test_resume_with_more_steps_trains_the_difference(dataset, tmp_path):
     train(make_cfg(dataset, out, steps=6, save_every=0))
     with pytest.raises(DataError, match="trained without EMA"):
         unaveraged_checkpoint(out, tmp_path / "raw")
+    # another batch stream is not the run continued: a changed seed or batch size is refused in one
+    # line that names what differs, and the run is left as it was
+    for change, was in (({"batch_size": 4}, "batch_size=8"), ({"seed": 1}, "seed=0")):
+        with pytest.raises(ConfigError, match=f"trained with {was} but this run has") as info:
+            train(make_cfg(dataset, out, steps=10, save_every=0, resume=True, **change))
+        assert "\n" not in str(info.value) and f"resume with {was} to continue" in str(info.value)
+    assert json.loads((out / "checkpoints/last/meta.json").read_text())["step"] == 6
     more = train(make_cfg(dataset, out, steps=10, save_every=0, resume=True))
     assert (more.start_step, more.step, len(more.losses)) == (6, 10, 4)
     assert json.loads((out / "checkpoints/last/meta.json").read_text())["step"] == 10

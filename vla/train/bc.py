@@ -382,13 +382,33 @@ class _Trainer:
         step = int(meta["step"])
         if int(state["sampler"]["step"]) != step:
             raise DataError(f"resume: {ckpt} meta step {step} disagrees with its train state")
-        balanced = bool(state["sampler"].get("task_balance", False))  # absent: written before the option
-        if balanced != self.cfg.task_balance:
-            raise ConfigError(
-                f"resume: {ckpt} was trained with task_balance={str(balanced).lower()}; "
-                f"resume with task_balance={str(balanced).lower()} to continue its batch stream"
-            )
+        self._check_batch_stream(ckpt, state["sampler"])
         return step
+
+    def _check_batch_stream(self, ckpt: Path, recorded: dict) -> None:
+        """Refuse a resume whose batch stream would differ from the checkpoint's: the seed, the per-process
+        batch size, the process count and task balancing all decide which frames every later update draws,
+        so ``resume=true`` continues exactly only when they match (``init_from=`` fine-tunes instead)."""
+        recorded = {"task_balance": False, **recorded}  # absent: written before the option
+        current = {
+            "seed": self.cfg.seed,
+            "batch_size": self.cfg.batch_size,
+            "world_size": self.dist.world_size,
+            "task_balance": self.cfg.task_balance,
+        }
+        differ = [k for k, v in current.items() if k in recorded and type(v)(recorded[k]) != v]
+        if differ:
+
+            def show(v: object) -> str:
+                return str(v).lower() if isinstance(v, bool) else str(v)
+
+            was = ", ".join(f"{k}={show(recorded[k])}" for k in differ)
+            now = ", ".join(f"{k}={show(current[k])}" for k in differ)
+            again = " ".join(f"{k}={show(recorded[k])}" for k in differ)
+            raise ConfigError(
+                f"resume: {ckpt} was trained with {was} but this run has {now}; resume with {again} to "
+                "continue its batch stream, or start a new run (another out=, or init_from= to fine-tune)"
+            )
 
     # ------------------------------------------------------------------ loop
     def run(self) -> TrainResult:

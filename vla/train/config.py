@@ -29,7 +29,9 @@ class TrainConfig:
         dataset (default: the one ``vla convert`` recorded, else ``local/<folder name>``).
     out: the run folder: ``config.yaml``, ``metrics.jsonl``, ``summary.json``, ``wandb/`` and
         ``checkpoints/<step:06d>/`` + ``checkpoints/last``. An existing run is refused unless
-        ``resume=true`` (continue from ``checkpoints/last``) or ``overwrite=true`` (start over).
+        ``resume=true`` (continue from ``checkpoints/last``) or ``overwrite=true`` (start over). A resume
+        must keep the checkpoint's batch stream: its ``seed``, ``batch_size``, process count and
+        ``task_balance`` (another value of any is refused; ``init_from`` fine-tunes instead).
     steps: total optimizer updates of the run (a resumed run trains up to ``steps``);
         stop_after: end this invocation after that many total updates (a checkpoint is written), as a
         preemption would; the schedule still spans ``steps`` and ``resume=true`` continues exactly.
