@@ -136,3 +136,30 @@ stages:
       executor.m: 0.1
       video: false
       out: ${root}/eval/select_randomized_averaged
+  # The selected candidate, the checkpoint at 14,000 updates (53 + 46 = 99 on the validation seeds), on the
+  # test seeds: stages added after selection, before they ran.
+  - eval:
+      checkpoint: ${root}/act_film/checkpoints/014000
+      task: all
+      condition: nominal
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: true
+      video_episodes: 1
+      out: ${root}/eval/nominal_ensemble0.1_update14000
+  - eval:
+      checkpoint: ${root}/act_film/checkpoints/014000
+      task: all
+      condition: randomized
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: false
+      out: ${root}/eval/randomized_ensemble0.1_update14000
