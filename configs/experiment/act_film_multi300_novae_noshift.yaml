@@ -30,6 +30,25 @@
 #   vla pipeline experiment=act_film_multi300_randomized_mix 'only=[collect,convert]'     (randomized, 1000..)
 #   vla pipeline experiment=act_film_multi300_novae_noshift
 # Planned in session 49 before it ran.
+# Measured (session 49, 2-core AMD EPYC): train 52.4 min (3,144 s plus 14 s of set-up; 14,000 updates at a
+# mean of 0.225 s, nothing else running but one 19 s test), about 2.2 epochs of 1,359 training episodes;
+# validation L1 0.0316, 0.0223, 0.0207 and 0.0224 at updates 3,500, 7,000, 10,500 and 14,000 (target error
+# 3.13, 2.90, 2.79, 2.77 cm): it rose over the last quarter, which novae_18k's (with the shift) never did.
+# Greedy, the ensemble m = 0.1.
+#   selection, validation seeds 200000.. (100 per condition, 20 per task), nominal + randomized: update
+#     10,500 52 + 39 = 91; update 14,000 53 + 46 = 99 (selected); the average of 7,000, 10,500 and 14,000
+#     43 + 36 = 79. novae_18k's average scored 69 + 57 = 126 on the same seeds (by seed it won 28 and lost
+#     12 nominal, won 22 and lost 11 randomized).
+#   test seeds, update 14,000: nominal 294/500 (58.8%, CI 54.4-63.0%; cup 74, box 85, bottle 38, move cup
+#     62, move box 35) against novae_18k's average's 365 (by seed novae_18k won 124, lost 53; McNemar chi2
+#     27.7); knocked_over 123 (the bottle 57), no_grasp 44, dropped 32, stopped_short 6, timeout 1,
+#     wrong_object 0; 3.6 ms p50 per call; a median of 239 steps where it succeeds (novae_18k's average 248)
+#   randomized 232/500 (46.4%, CI 42.1-50.8%; cup 39, box 75, bottle 34, move cup 49, move box 35) against
+#     novae_18k's average's 260 (101 won, 73 lost; chi2 4.2) and novae_randomized_1000's 268 (106 won, 70
+#     lost; chi2 7.0); knocked_over 145, no_grasp 75, dropped 38, stopped_short 10, wrong_object 0; 3.8 ms p50
+# Without the shift the policy knocks objects over about as often (123 against 109 nominal) and grasps
+# worse: no_grasp 44 against 8 and dropped 32 against 5; moving the box fell from 92 to 35. The shift is
+# worth keeping at this data size and schedule; it is not what stands between the best policy and 80%.
 name: act_film_multi300_novae_noshift
 root: data/experiments/act_film_multi300_novae_noshift
 stages:
