@@ -366,6 +366,10 @@ class _Trainer:
             raise DataError(
                 f"resume: {ckpt} has no train state (optimizer, scheduler, RNG); cannot resume exactly"
             )
+        step = int(meta["step"])
+        if int(state["sampler"]["step"]) != step:
+            raise DataError(f"resume: {ckpt} meta step {step} disagrees with its train state")
+        self._check_batch_stream(ckpt, state["sampler"])
         weights = saved.state_dict()
         if self.ema is not None:
             if state.get("model") is None:
@@ -379,35 +383,32 @@ class _Trainer:
         self.optimizer.load_state_dict(_int_keys(state["optimizer"]))
         self.scheduler.load_state_dict(state["scheduler"])
         restore_rng(state["rng"])
-        step = int(meta["step"])
-        if int(state["sampler"]["step"]) != step:
-            raise DataError(f"resume: {ckpt} meta step {step} disagrees with its train state")
-        self._check_batch_stream(ckpt, state["sampler"])
         return step
 
-    def _check_batch_stream(self, ckpt: Path, recorded: dict) -> None:
-        """Refuse a resume whose batch stream would differ from the checkpoint's: the seed, the per-process
-        batch size, the process count and task balancing all decide which frames every later update draws,
-        so ``resume=true`` continues exactly only when they match (``init_from=`` fine-tunes instead)."""
-        recorded = {"task_balance": False, **recorded}  # absent: written before the option
-        current = {
+    def _batch_stream(self) -> dict[str, Any]:
+        """What decides which frames every update draws, as each checkpoint's train state records it."""
+        return {
             "seed": self.cfg.seed,
             "batch_size": self.cfg.batch_size,
             "world_size": self.dist.world_size,
             "task_balance": self.cfg.task_balance,
         }
+
+    def _check_batch_stream(self, ckpt: Path, recorded: dict) -> None:
+        """Refuse a resume whose batch stream would differ from the checkpoint's (``_batch_stream``):
+        ``resume=true`` continues exactly only when they match (``init_from=`` fine-tunes instead)."""
+        from vla.experiment import to_overrides
+
+        recorded = {"task_balance": False, **recorded}  # absent: written before the option
+        current = self._batch_stream()
         differ = [k for k, v in current.items() if k in recorded and type(v)(recorded[k]) != v]
         if differ:
-
-            def show(v: object) -> str:
-                return str(v).lower() if isinstance(v, bool) else str(v)
-
-            was = ", ".join(f"{k}={show(recorded[k])}" for k in differ)
-            now = ", ".join(f"{k}={show(current[k])}" for k in differ)
-            again = " ".join(f"{k}={show(recorded[k])}" for k in differ)
+            was = to_overrides({k: recorded[k] for k in differ})
+            now = to_overrides({k: current[k] for k in differ})
             raise ConfigError(
-                f"resume: {ckpt} was trained with {was} but this run has {now}; resume with {again} to "
-                "continue its batch stream, or start a new run (another out=, or init_from= to fine-tune)"
+                f"resume: {ckpt} was trained with {', '.join(was)} but this run has {', '.join(now)}; "
+                f"resume with {' '.join(was)} to continue its batch stream, or start a new run "
+                "(another out=, or init_from= to fine-tune)"
             )
 
     # ------------------------------------------------------------------ loop
@@ -608,13 +609,7 @@ class _Trainer:
                 "optimizer": self.optimizer.state_dict(),
                 "scheduler": self.scheduler.state_dict(),
                 "rng": capture_rng(),
-                "sampler": {
-                    "seed": self.cfg.seed,
-                    "step": step,
-                    "batch_size": self.cfg.batch_size,
-                    "world_size": self.dist.world_size,
-                    "task_balance": self.cfg.task_balance,
-                },
+                "sampler": {"step": step, **self._batch_stream()},
                 "ema": None if self.ema is None else {"decay": self.ema.decay, "updates": self.ema.updates},
                 "model": None if self.ema is None else self.model.state_dict(),
             }
