@@ -1,0 +1,181 @@
+# @package _global_
+# Issue 5: more demos of every task, kept in balance. act_film_multi300_novae_bottle doubled the bottle's
+# demos (384 more, 2,262 in all): the bottle rose from 34 to 74/100 nominal, but the cup, the box and move
+# box lost grasps and overall success did not move (340/500 nominal, 240/500 randomized); its reading was
+# that the next data should keep the tasks balanced. Counted in the four datasets' meta/episodes, the bottle
+# has 680 demos and each other task 388-398. This run adds a fifth dataset of 800 DART episodes of the four
+# other tasks, 100 nominal and 100 randomized each (the expert keeps nearly all of them: 797 of 800
+# nominal and 393 of 400 randomized non-bottle episodes in the existing datasets), so each task ends at
+# about 580-680 demos and the nominal scenes of every task gain about half again. Training drawing
+# task-balanced from tilted data was measured (act_film_multi300_novae_balanced, 296/500): this run
+# balances the data itself and draws uniformly, as novae_bottle did.
+# Seeds: nominal 4000.. (cup 4000, box 4100, move cup 4200, move box 4300) and randomized 4500.. (4500,
+# 4600, 4700, 4800), disjoint from the other datasets' seeds (0..1999, 3000..3749), the test seeds
+# (100000..) and the validation seeds (200000..).
+# Train: novae_bottle's recipe on the five datasets, 17,000 updates (about 1.2 epochs of about 3,000
+# training episodes; novae_bottle's 17,000 took 50.6 min at 0.179 s). Rate rule, set before the run: if
+# updates 10-310 average more than 0.19 s, the steps are cut to the thousands that fit 57 min at that rate,
+# committed before the restart. Selection, set before the run: the final checkpoint is the result, with no
+# selection evals (this session has no time for them; on novae_bottle's larger data the final checkpoint
+# was the validation seeds' choice, 117 against 73 and 83 for the earlier ones). All else as novae_bottle:
+# one process, 2 threads, batch 64, k = 50, no CVAE, FiLM, MiniLM, the auxiliary target loss, the model,
+# seed 0, lr 3e-4 with warmup and cosine, the ensemble m = 0.1, the 500 test seeds from 100000.
+#   vla pipeline experiment=tiny_aux_multi300 'only=[collect,convert]'                  (the nominal dataset)
+#   vla pipeline experiment=act_film_multi300_randomized_mix 'only=[collect,convert]'     (randomized, 1000..)
+#   vla pipeline experiment=act_film_multi300_randomized_1000 'only=[collect,convert]'    (randomized, 1500..)
+#   vla pipeline experiment=act_film_multi300_novae_bottle 'only=[collect,convert]'       (the bottle, 3000..)
+#   vla pipeline experiment=act_film_multi300_more
+# Planned in session 50 before it ran.
+name: act_film_multi300_more
+root: data/experiments/act_film_multi300_more
+stages:
+  - collect:
+      task: pick_red_cup
+      episodes: 100
+      seed: 4000
+      workers: 2
+      sim.image_size: 64
+      noise.std: 0.05
+      noise.tau: 0.3
+      noise.episodes_fraction: 0.75
+      out: ${root}/episodes_n_pick_red_cup
+  - collect:
+      task: pick_blue_box
+      episodes: 100
+      seed: 4100
+      workers: 2
+      sim.image_size: 64
+      noise.std: 0.05
+      noise.tau: 0.3
+      noise.episodes_fraction: 0.75
+      out: ${root}/episodes_n_pick_blue_box
+  - collect:
+      task: move_cup_left
+      episodes: 100
+      seed: 4200
+      workers: 2
+      sim.image_size: 64
+      noise.std: 0.05
+      noise.tau: 0.3
+      noise.episodes_fraction: 0.75
+      out: ${root}/episodes_n_move_cup_left
+  - collect:
+      task: move_box_right
+      episodes: 100
+      seed: 4300
+      workers: 2
+      sim.image_size: 64
+      noise.std: 0.05
+      noise.tau: 0.3
+      noise.episodes_fraction: 0.75
+      out: ${root}/episodes_n_move_box_right
+  - collect:
+      task: pick_red_cup
+      condition: randomized
+      episodes: 100
+      seed: 4500
+      workers: 2
+      sim.image_size: 64
+      noise.std: 0.05
+      noise.tau: 0.3
+      noise.episodes_fraction: 0.75
+      out: ${root}/episodes_r_pick_red_cup
+  - collect:
+      task: pick_blue_box
+      condition: randomized
+      episodes: 100
+      seed: 4600
+      workers: 2
+      sim.image_size: 64
+      noise.std: 0.05
+      noise.tau: 0.3
+      noise.episodes_fraction: 0.75
+      out: ${root}/episodes_r_pick_blue_box
+  - collect:
+      task: move_cup_left
+      condition: randomized
+      episodes: 100
+      seed: 4700
+      workers: 2
+      sim.image_size: 64
+      noise.std: 0.05
+      noise.tau: 0.3
+      noise.episodes_fraction: 0.75
+      out: ${root}/episodes_r_move_cup_left
+  - collect:
+      task: move_box_right
+      condition: randomized
+      episodes: 100
+      seed: 4800
+      workers: 2
+      sim.image_size: 64
+      noise.std: 0.05
+      noise.tau: 0.3
+      noise.episodes_fraction: 0.75
+      out: ${root}/episodes_r_move_box_right
+  - convert:
+      raw:
+        - ${root}/episodes_n_pick_red_cup
+        - ${root}/episodes_n_pick_blue_box
+        - ${root}/episodes_n_move_cup_left
+        - ${root}/episodes_n_move_box_right
+        - ${root}/episodes_r_pick_red_cup
+        - ${root}/episodes_r_pick_blue_box
+        - ${root}/episodes_r_move_cup_left
+        - ${root}/episodes_r_move_box_right
+      out: ${root}/lerobot
+      repo_id: local/act_film_multi300_more
+      seed: 0
+  - train:
+      policy: act
+      chunk_size: 50
+      policy.language: minilm
+      policy.aux_target_weight: 1.0
+      policy.film: true
+      policy.use_vae: false
+      policy.small_cnn_channels: [16, 32, 64, 64]
+      policy.dim_model: 128
+      policy.n_heads: 4
+      policy.dim_feedforward: 512
+      policy.n_encoder_layers: 2
+      policy.n_decoder_layers: 1
+      policy.n_vae_encoder_layers: 2
+      dataset:
+        - data/experiments/tiny_aux_multi300/lerobot
+        - data/experiments/act_film_multi300_randomized_mix/lerobot
+        - data/experiments/act_film_multi300_randomized_1000/lerobot
+        - data/experiments/act_film_multi300_novae_bottle/lerobot
+        - ${root}/lerobot
+      out: ${root}/act_film
+      steps: 17000
+      batch_size: 64
+      val_episodes: 50
+      val_every: 4250
+      save_every: 4250
+      threads: 2
+      seed: 0
+  # The test seeds (100000.., 100 per task): the final checkpoint.
+  - eval:
+      checkpoint: ${root}/act_film
+      task: all
+      condition: nominal
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      video: true
+      video_episodes: 1
+      out: ${root}/eval/nominal_ensemble0.1
+  - eval:
+      checkpoint: ${root}/act_film
+      task: all
+      condition: randomized
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/randomized_ensemble0.1
