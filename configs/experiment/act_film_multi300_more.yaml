@@ -26,6 +26,11 @@
 #   vla pipeline experiment=act_film_multi300_novae_bottle 'only=[collect,convert]'       (the bottle, 3000..)
 #   vla pipeline experiment=act_film_multi300_more
 # Planned in session 50 before it ran.
+# The rate rule cut the run (session 50): updates 10-310 averaged 0.221 s (610-910: 0.248 s, 10-920: 0.230
+# s; nothing else running). At 0.221 s, 15,000 updates fit 57 min, but at 0.230 s they take 57.5 min and at
+# the later window's 0.248 s 62 min, over the hour, so the steps are cut to 14,000 (about 1.0 epoch; 53.7
+# min at 0.230 s), checkpoints every 3,500. The first run was stopped at about update 1,000 and deleted;
+# this cut was committed before the restart.
 name: act_film_multi300_more
 root: data/experiments/act_film_multi300_more
 stages:
@@ -147,11 +152,11 @@ stages:
         - data/experiments/act_film_multi300_novae_bottle/lerobot
         - ${root}/lerobot
       out: ${root}/act_film
-      steps: 17000
+      steps: 14000
       batch_size: 64
       val_episodes: 50
-      val_every: 4250
-      save_every: 4250
+      val_every: 3500
+      save_every: 3500
       threads: 2
       seed: 0
   # The test seeds (100000.., 100 per task): the final checkpoint.
