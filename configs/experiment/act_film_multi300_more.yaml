@@ -31,6 +31,11 @@
 # the later window's 0.248 s 62 min, over the hour, so the steps are cut to 14,000 (about 1.0 epoch; 53.7
 # min at 0.230 s), checkpoints every 3,500. The first run was stopped at about update 1,000 and deleted;
 # this cut was committed before the restart.
+# The restart ran faster: updates 310-1,010 averaged 0.135 s and 1,010-3,010 0.139 s (the first 300 of
+# either run, 0.22-0.25 s, read the new dataset from a cold page cache). So the rule's window measured the
+# disk, not the update: the second run was stopped at update 3,750 (its only result seen, the validation
+# L1 at update 3,500, 0.0327), deleted, and the steps set to 22,000 (about 1.54 epochs, near novae_bottle's
+# 1.66; 51 min at 0.139 s, 59 min at 0.16 s), checkpoints every 5,500, committed before the third start.
 name: act_film_multi300_more
 root: data/experiments/act_film_multi300_more
 stages:
@@ -152,11 +157,11 @@ stages:
         - data/experiments/act_film_multi300_novae_bottle/lerobot
         - ${root}/lerobot
       out: ${root}/act_film
-      steps: 14000
+      steps: 22000
       batch_size: 64
       val_episodes: 50
-      val_every: 3500
-      save_every: 3500
+      val_every: 5500
+      save_every: 5500
       threads: 2
       seed: 0
   # The test seeds (100000.., 100 per task): the final checkpoint.
