@@ -36,6 +36,11 @@
 # disk, not the update: the second run was stopped at update 3,750 (its only result seen, the validation
 # L1 at update 3,500, 0.0327), deleted, and the steps set to 22,000 (about 1.54 epochs, near novae_bottle's
 # 1.66; 51 min at 0.139 s, 59 min at 0.16 s), checkpoints every 5,500, committed before the third start.
+# The third start ran slower again, with the CPU busy (no I/O wait) and the CPU time per update rising:
+# 0.16-0.17 s over updates 10-410, then 0.19-0.235 s per 200 updates up to 1,810. At 0.21 s, 22,000 updates
+# would take 77 min. It was stopped at update about 2,000 (no validation reached) and deleted, and the
+# steps set to 15,000 (about 1.05 epochs; 59 min at 0.235 s, 34 min at 0.135 s), checkpoints every
+# 3,750, committed before the fourth start.
 name: act_film_multi300_more
 root: data/experiments/act_film_multi300_more
 stages:
@@ -157,11 +162,11 @@ stages:
         - data/experiments/act_film_multi300_novae_bottle/lerobot
         - ${root}/lerobot
       out: ${root}/act_film
-      steps: 22000
+      steps: 15000
       batch_size: 64
       val_episodes: 50
-      val_every: 5500
-      save_every: 5500
+      val_every: 3750
+      save_every: 3750
       threads: 2
       seed: 0
   # The test seeds (100000.., 100 per task): the final checkpoint.
