@@ -194,3 +194,16 @@ stages:
       executor: ensemble
       executor.m: 0.1
       out: ${root}/eval/randomized_ensemble0.1
+  # Added in session 50 before it ran, after the nominal test eval: the same final checkpoint on the
+  # held-out paraphrases (instructions never seen in training), for issue 5's third condition.
+  - eval:
+      checkpoint: ${root}/act_film
+      task: all
+      instructions: heldout
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/heldout_paraphrases_ensemble0.1
