@@ -41,6 +41,26 @@
 # would take 77 min. It was stopped at update about 2,000 (no validation reached) and deleted, and the
 # steps set to 15,000 (about 1.05 epochs; 59 min at 0.235 s, 34 min at 0.135 s), checkpoints every
 # 3,750, committed before the fourth start.
+# Measured (session 50, 2-core AMD EPYC): the fifth dataset: the expert kept 788 of 800 (nominal: cup 99,
+# box 100, move cup 100, move box 100; randomized: 99, 100, 99, 91), 244,326 frames; the eight collects and
+# the convert took about 35 min. The five datasets hold 3,050 demos (915,066 frames): the bottle 680, move
+# cup 597, box 596, cup 594, move box 583. Train (nothing else running) 47.5 min (2,849 s, 15,000 updates,
+# 0.190 s each, about 1.07 epochs of 3,000 training episodes) plus 12 s of set-up, within issue 5's 60
+# minutes; 956,017 parameters; validation (50 episodes) L1 0.0342, 0.0287, 0.0273, 0.0242 at updates
+# 3,750, 7,500, 11,250, 15,000 (target error 2.80 cm at the end). Greedy, the ensemble m = 0.1, the final
+# checkpoint (the rule set before the run), the test seeds from 100000, 100 per task, paired by seed:
+#   nominal: 414/500 (82.8%, CI 79.2-85.9%; cup 84, box 100, bottle 79, move cup 88, move box 63) against
+#     novae_18k's average's 365 (by seed this run won 100, lost 51; McNemar chi2 15.3) and novae_bottle's
+#     340 (112 won, 38 lost; chi2 35.5); knocked_over 45 (the bottle 21, the cup 11, move cup 10, move box
+#     3), no_grasp 18, dropped 12, stopped_short 10, timeout 1, wrong_object 0; 3.11 ms p50, 4.49 ms p95
+#     per call. Issue 5's 80% nominal: met.
+#   randomized: 276/500 (55.2%, CI 50.8-59.5%; cup 42, box 85, bottle 40, move cup 64, move box 45) against
+#     novae_randomized_1000's 268 (91 won, 83 lost; chi2 0.3), novae_18k's average's 260 (90 won, 74 lost;
+#     chi2 1.4) and novae_bottle's 240 (94 won, 58 lost; chi2 8.1); knocked_over 128 (the bottle 55, the
+#     cup 32, move cup 28), no_grasp 66, stopped_short 18, dropped 9, timeout 2, wrong_object 1; 3.63 ms
+#     p50. Issue 5's 60% randomized: not reached.
+# Reading: balanced data for every task lifted nominal success by 49 over the best before it, each task
+# but the box (already 96-100) gaining; the randomized scenes gained little and stay knock-over bound.
 name: act_film_multi300_more
 root: data/experiments/act_film_multi300_more
 stages:
