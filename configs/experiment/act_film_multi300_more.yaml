@@ -59,6 +59,11 @@
 #     chi2 1.4) and novae_bottle's 240 (94 won, 58 lost; chi2 8.1); knocked_over 128 (the bottle 55, the
 #     cup 32, move cup 28), no_grasp 66, stopped_short 18, dropped 9, timeout 2, wrong_object 1; 3.63 ms
 #     p50. Issue 5's 60% randomized: not reached.
+#   held-out paraphrases (the stage added after the nominal eval, before it ran): 389/500 (77.8%, CI
+#     74.0-81.2%; cup 77, box 96, bottle 66, move cup 89, move box 61) against its own 414 on the training
+#     wording (this eval won 31, lost 56; chi2 6.6) and novae_randomized_1000's 346 (95 won, 52 lost; chi2
+#     12.0); knocked_over 68, no_grasp 22, stopped_short 11, dropped 10, wrong_object 0; 3.83 ms p50 (16.8 ms
+#     p95: a fresh-clone test run shared the CPU). Issue 5's 50%: met.
 # Reading: balanced data for every task lifted nominal success by 49 over the best before it, each task
 # but the box (already 96-100) gaining; the randomized scenes gained little and stay knock-over bound.
 name: act_film_multi300_more
