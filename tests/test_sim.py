@@ -17,7 +17,7 @@ from vla.keys import OBS_HEAD, OBS_STATE, OBS_WRIST, TASK, TIMESTAMP
 from vla.sim import objects as obj
 from vla.sim import randomization
 from vla.sim.assets import decimated_mesh, read_stl, weld
-from vla.sim.config import ConditionConfig, RobotConfig, SimConfig, TaskConfig, from_dict
+from vla.sim.config import ConditionConfig, RobotConfig, SimConfig, TaskConfig, from_dict, to_dict
 from vla.sim.env import G1TableEnv
 from vla.sim.render import render_reset_png
 from vla.sim.robots import UPPER_BODY_JOINTS, joint_index, load_robot
@@ -86,6 +86,8 @@ def test_bad_configs_raise_config_error_with_one_line():
         SimConfig(cameras=["head", "tail"])
     with pytest.raises(ConfigError, match="hue_offset_deg"):
         ConditionConfig(hue_offset_deg=[10.0, -10.0])
+    with pytest.raises(ConfigError, match="min_offset"):
+        ConditionConfig(position_jitter=[0.1, 0.1], min_offset=0.1)
     with pytest.raises(ConfigError, match="unknown robot"):
         load_robot("g2")
     with pytest.raises(ConfigError, match="robot.collisions must be one of"):
@@ -291,6 +293,29 @@ def test_nominal_and_randomized_sample_disjoint_ranges():
     import json
 
     json.dumps(recs["randomized"][0])  # serializable for HDF5 attrs
+
+
+def test_min_offset_draws_only_the_far_band_and_leaves_other_conditions_unchanged():
+    rand = randomization.load_condition("randomized")
+    edge = randomization.load_condition("randomized_edge")
+    assert edge.min_offset == 0.10 and edge.position_jitter == rand.position_jitter
+
+    def offsets(c, seeds):
+        recs = [randomization.sample(np.random.default_rng(s), c) for s in seeds]
+        return np.array(
+            [
+                np.subtract(o["xy"], obj.OBJECT_BY_NAME[k].nominal_xy)
+                for r in recs
+                for k, o in r["objects"].items()
+            ]
+        )
+
+    off = np.abs(offsets(edge, range(100))).max(axis=1)
+    assert off.min() >= 0.10 and off.max() <= 0.15 + 1e-12
+    assert (np.abs(offsets(rand, range(100))).max(axis=1) < 0.10).any()
+    # min_offset = 0 is one draw per object: a seed gives the layout it gave before the field existed
+    no_min = ConditionConfig(**{**to_dict(edge), "min_offset": 0.0})
+    assert np.array_equal(offsets(no_min, range(20)), offsets(rand, range(20)))
 
 
 def test_camera_pose_jitter_is_small_and_applied(env):

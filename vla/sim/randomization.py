@@ -69,12 +69,23 @@ def _layout_ok(xy: dict[str, np.ndarray], c: ConditionConfig) -> bool:
     return True
 
 
+def _offset(rng: np.random.Generator, jx: float, jy: float, min_offset: float) -> np.ndarray:
+    """A uniform (dx, dy) offset (m) in the square of half-ranges ``jx``, ``jy`` with ``max(|dx|, |dy|)``
+    at least ``min_offset`` (redrawn otherwise). With ``min_offset`` 0 it is one draw, so the seeds of
+    a condition without it give the layouts they always gave."""
+    off = rng.uniform([-jx, -jy], [jx, jy])
+    while np.abs(off).max() < min_offset:
+        off = rng.uniform([-jx, -jy], [jx, jy])
+    return off
+
+
 def sample_layout(rng: np.random.Generator, c: ConditionConfig) -> dict[str, np.ndarray]:
     """Object centres (x, y) in metres: each nominal spot plus a uniform offset within
-    ``position_jitter``, all redrawn together until the layout rules hold."""
+    ``position_jitter`` (outside the inner square of half-side ``min_offset``), all redrawn together
+    until the layout rules hold."""
     jx, jy = c.position_jitter
     for _ in range(MAX_DRAWS):
-        xy = {o.name: np.array(o.nominal_xy) + rng.uniform([-jx, -jy], [jx, jy]) for o in obj.OBJECTS}
+        xy = {o.name: np.array(o.nominal_xy) + _offset(rng, jx, jy, c.min_offset) for o in obj.OBJECTS}
         if _layout_ok(xy, c):
             return xy
     raise ConfigError(
