@@ -1,0 +1,158 @@
+# @package _global_
+# Issue 5: demonstrations at the far spots. Session 51 read act_film_multi300_more's 500 randomized test
+# episodes against what each seed's scene drew (scripts/eval_factors.py): success falls with the target's
+# offset from its nominal spot, 0.79 / 0.64 / 0.47 / 0.30 in the quartiles of max(|dx|, |dy|) (0-7, 7-9.5,
+# 9.5-12, 12-15 cm), and the far reach (x above 0.51 m) scores 0.34; hue, light and camera jitter move it
+# by no more than the noise (0.49-0.62 in every quartile). Nominal never draws beyond +-10 cm, so the band
+# from 10 to 15 cm is covered only by the randomized demos, at about a third of the density of the inner
+# square (about 850 demos over 500 cm2 against about 2,200 over 400 cm2). This run adds a sixth dataset of
+# 600 DART episodes drawn only in that band (condition=randomized_edge: randomized with min_offset 0.10,
+# every object outside the inner square), 120 per task, so each task keeps its balance (about 700-800 demos)
+# and the band's density about doubles. Seeds 5000.. (cup 5000, box 5150, bottle 5300, move cup 5450, move
+# box 5600), disjoint from the other datasets' seeds (0..1999, 3000..3749, 4000..4899), the test seeds
+# (100000..) and the validation seeds (200000..).
+# Train: act_film_multi300_more's recipe unchanged on the six datasets, 15,000 updates (about 0.9 epochs of
+# about 3,600 training episodes; act_film_multi300_more's 15,000 took 47.5 min at 0.190 s). Rate rule, set
+# before the run: if updates 1,010-2,010 average more than 0.235 s (15,000 would then pass 59 min), the
+# steps are cut to the thousands that fit 57 min at that rate, committed before the restart. Selection, set
+# before the run: the final checkpoint is the result, no selection evals. The test evals run randomized
+# first (the open target), then nominal and the held-out paraphrases, all greedy with the ensemble m = 0.1
+# on the 500 test seeds from 100000.
+#   vla pipeline experiment=tiny_aux_multi300 'only=[collect,convert]'                  (the nominal dataset)
+#   vla pipeline experiment=act_film_multi300_randomized_mix 'only=[collect,convert]'     (randomized, 1000..)
+#   vla pipeline experiment=act_film_multi300_randomized_1000 'only=[collect,convert]'    (randomized, 1500..)
+#   vla pipeline experiment=act_film_multi300_novae_bottle 'only=[collect,convert]'       (the bottle, 3000..)
+#   vla pipeline experiment=act_film_multi300_more 'only=[collect,convert]'               (4000..)
+#   vla pipeline experiment=act_film_multi300_edge
+# Planned in session 51 before it ran.
+name: act_film_multi300_edge
+root: data/experiments/act_film_multi300_edge
+stages:
+  - collect:
+      task: pick_red_cup
+      condition: randomized_edge
+      episodes: 120
+      seed: 5000
+      workers: 2
+      sim.image_size: 64
+      noise.std: 0.05
+      noise.tau: 0.3
+      noise.episodes_fraction: 0.75
+      out: ${root}/episodes_e_pick_red_cup
+  - collect:
+      task: pick_blue_box
+      condition: randomized_edge
+      episodes: 120
+      seed: 5150
+      workers: 2
+      sim.image_size: 64
+      noise.std: 0.05
+      noise.tau: 0.3
+      noise.episodes_fraction: 0.75
+      out: ${root}/episodes_e_pick_blue_box
+  - collect:
+      task: pick_green_bottle
+      condition: randomized_edge
+      episodes: 120
+      seed: 5300
+      workers: 2
+      sim.image_size: 64
+      noise.std: 0.05
+      noise.tau: 0.3
+      noise.episodes_fraction: 0.75
+      out: ${root}/episodes_e_pick_green_bottle
+  - collect:
+      task: move_cup_left
+      condition: randomized_edge
+      episodes: 120
+      seed: 5450
+      workers: 2
+      sim.image_size: 64
+      noise.std: 0.05
+      noise.tau: 0.3
+      noise.episodes_fraction: 0.75
+      out: ${root}/episodes_e_move_cup_left
+  - collect:
+      task: move_box_right
+      condition: randomized_edge
+      episodes: 120
+      seed: 5600
+      workers: 2
+      sim.image_size: 64
+      noise.std: 0.05
+      noise.tau: 0.3
+      noise.episodes_fraction: 0.75
+      out: ${root}/episodes_e_move_box_right
+  - convert:
+      raw:
+        - ${root}/episodes_e_pick_red_cup
+        - ${root}/episodes_e_pick_blue_box
+        - ${root}/episodes_e_pick_green_bottle
+        - ${root}/episodes_e_move_cup_left
+        - ${root}/episodes_e_move_box_right
+      out: ${root}/lerobot
+      repo_id: local/act_film_multi300_edge
+      seed: 0
+  - train:
+      policy: act
+      chunk_size: 50
+      policy.language: minilm
+      policy.aux_target_weight: 1.0
+      policy.film: true
+      policy.use_vae: false
+      policy.small_cnn_channels: [16, 32, 64, 64]
+      policy.dim_model: 128
+      policy.n_heads: 4
+      policy.dim_feedforward: 512
+      policy.n_encoder_layers: 2
+      policy.n_decoder_layers: 1
+      policy.n_vae_encoder_layers: 2
+      dataset:
+        - data/experiments/tiny_aux_multi300/lerobot
+        - data/experiments/act_film_multi300_randomized_mix/lerobot
+        - data/experiments/act_film_multi300_randomized_1000/lerobot
+        - data/experiments/act_film_multi300_novae_bottle/lerobot
+        - data/experiments/act_film_multi300_more/lerobot
+        - ${root}/lerobot
+      out: ${root}/act_film
+      steps: 15000
+      batch_size: 64
+      val_episodes: 50
+      val_every: 3750
+      save_every: 3750
+      threads: 2
+      seed: 0
+  # The test seeds (100000.., 100 per task): the final checkpoint, randomized first.
+  - eval:
+      checkpoint: ${root}/act_film
+      task: all
+      condition: randomized
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/randomized_ensemble0.1
+  - eval:
+      checkpoint: ${root}/act_film
+      task: all
+      condition: nominal
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/nominal_ensemble0.1
+  - eval:
+      checkpoint: ${root}/act_film
+      task: all
+      instructions: heldout
+      episodes: 500
+      seed: 100000
+      workers: 2
+      sim.image_size: 64
+      executor: ensemble
+      executor.m: 0.1
+      out: ${root}/eval/heldout_paraphrases_ensemble0.1
