@@ -25,6 +25,13 @@
 #   vla pipeline experiment=act_film_multi300_more 'only=[collect,convert]'               (4000..)
 #   vla pipeline experiment=act_film_multi300_edge
 # Planned in session 51 before it ran.
+# Amended before the convert ran (nothing measured): the session had more time than first planned, so the
+# band gets 1,200 demos, not 600: five more collects of 120 (seeds 6000, 6150, 6300, 6450, 6600), 240 per
+# task, about 2.4 times the band's density before; and 16,000 updates (about 0.85 epochs of about 4,200
+# training episodes; 51 min at 0.190 s). The rate rule becomes: if updates 1,010-2,010 average more than
+# 0.22 s (16,000 would then pass 58.7 min), the steps are cut to the thousands that fit 57 min at that
+# rate, committed before the restart. The first run of the first collect was stopped at 119 of 120
+# episodes to make this change, and resumed.
 name: act_film_multi300_edge
 root: data/experiments/act_film_multi300_edge
 stages:
@@ -83,6 +90,61 @@ stages:
       noise.tau: 0.3
       noise.episodes_fraction: 0.75
       out: ${root}/episodes_e_move_box_right
+  - collect:
+      task: pick_red_cup
+      condition: randomized_edge
+      episodes: 120
+      seed: 6000
+      workers: 2
+      sim.image_size: 64
+      noise.std: 0.05
+      noise.tau: 0.3
+      noise.episodes_fraction: 0.75
+      out: ${root}/episodes_e2_pick_red_cup
+  - collect:
+      task: pick_blue_box
+      condition: randomized_edge
+      episodes: 120
+      seed: 6150
+      workers: 2
+      sim.image_size: 64
+      noise.std: 0.05
+      noise.tau: 0.3
+      noise.episodes_fraction: 0.75
+      out: ${root}/episodes_e2_pick_blue_box
+  - collect:
+      task: pick_green_bottle
+      condition: randomized_edge
+      episodes: 120
+      seed: 6300
+      workers: 2
+      sim.image_size: 64
+      noise.std: 0.05
+      noise.tau: 0.3
+      noise.episodes_fraction: 0.75
+      out: ${root}/episodes_e2_pick_green_bottle
+  - collect:
+      task: move_cup_left
+      condition: randomized_edge
+      episodes: 120
+      seed: 6450
+      workers: 2
+      sim.image_size: 64
+      noise.std: 0.05
+      noise.tau: 0.3
+      noise.episodes_fraction: 0.75
+      out: ${root}/episodes_e2_move_cup_left
+  - collect:
+      task: move_box_right
+      condition: randomized_edge
+      episodes: 120
+      seed: 6600
+      workers: 2
+      sim.image_size: 64
+      noise.std: 0.05
+      noise.tau: 0.3
+      noise.episodes_fraction: 0.75
+      out: ${root}/episodes_e2_move_box_right
   - convert:
       raw:
         - ${root}/episodes_e_pick_red_cup
@@ -90,6 +152,11 @@ stages:
         - ${root}/episodes_e_pick_green_bottle
         - ${root}/episodes_e_move_cup_left
         - ${root}/episodes_e_move_box_right
+        - ${root}/episodes_e2_pick_red_cup
+        - ${root}/episodes_e2_pick_blue_box
+        - ${root}/episodes_e2_pick_green_bottle
+        - ${root}/episodes_e2_move_cup_left
+        - ${root}/episodes_e2_move_box_right
       out: ${root}/lerobot
       repo_id: local/act_film_multi300_edge
       seed: 0
@@ -115,11 +182,11 @@ stages:
         - data/experiments/act_film_multi300_more/lerobot
         - ${root}/lerobot
       out: ${root}/act_film
-      steps: 15000
+      steps: 16000
       batch_size: 64
       val_episodes: 50
-      val_every: 3750
-      save_every: 3750
+      val_every: 4000
+      save_every: 4000
       threads: 2
       seed: 0
   # The test seeds (100000.., 100 per task): the final checkpoint, randomized first.
