@@ -32,6 +32,12 @@
 # 0.22 s (16,000 would then pass 58.7 min), the steps are cut to the thousands that fit 57 min at that
 # rate, committed before the restart. The first run of the first collect was stopped at 119 of 120
 # episodes to make this change, and resumed.
+# Amended during the collects, before the train ran: the six datasets' frame caches come to about 30 GB
+# against 23 GB of memory, so about a third of each batch's frames miss the page cache, and a cold random
+# frame read measured 1.36 ms here (about 60 ms per batch of 128 frames, in the loop). So the train stage
+# builds each batch one update ahead in a background thread (num_workers: 1). The batches are the same
+# (each update's rows come from the step's sampler, and get_batch draws nothing random); only the wait
+# overlaps the update.
 name: act_film_multi300_edge
 root: data/experiments/act_film_multi300_edge
 stages:
@@ -188,6 +194,7 @@ stages:
       val_every: 4000
       save_every: 4000
       threads: 2
+      num_workers: 1
       seed: 0
   # The test seeds (100000.., 100 per task): the final checkpoint, randomized first.
   - eval:
