@@ -18,6 +18,7 @@ from vla.data.dataset import (
     StepSampler,
     dataset_content_hash,
     eval_rows,
+    random_access,
     split_episodes,
 )
 from vla.errors import ConfigError, DataError
@@ -92,6 +93,15 @@ def test_frame_cache_equals_decoded_frames(ds, lerobot_chunks):
     batch = ds.get_batch([3, 40])
     assert batch["observation.images.head"].dtype == torch.uint8
     assert batch["observation.images.head"].shape == (2, 3, 24, 24)
+
+
+def test_frame_cache_is_mapped_for_random_reads(ds):
+    import mmap
+
+    for cam in ds.cameras:
+        assert isinstance(ds.frames[cam], np.memmap)
+        assert random_access(ds.frames[cam]) == hasattr(mmap, "MADV_RANDOM")
+    assert not random_access(np.zeros((2, 3, 4, 4), np.uint8))  # nothing mapped, nothing advised
 
 
 def test_frame_cache_is_reused_and_keyed_by_content(dataset_dir, tmp_path):

@@ -38,6 +38,12 @@
 # builds each batch one update ahead in a background thread (num_workers: 1). The batches are the same
 # (each update's rows come from the step's sampler, and get_batch draws nothing random); only the wait
 # overlaps the update.
+# The first train start ran at 0.36 s per update over updates 10-310 and 0.31 s over 310-610 (process CPU
+# 0.65 and 0.56 s), with the disk reading 450-520 MB/s: the kernel's read-ahead read 133 KiB per 12 KiB
+# frame missed, churning the page cache. It was stopped at about update 830 (no validation reached) and
+# deleted; the frame caches are now mapped with MADV_RANDOM (vla/data/dataset.py), which reads 4 KiB per
+# missed frame page instead. The batches and the plan are otherwise unchanged; the rate rule applies to
+# the restart.
 name: act_film_multi300_edge
 root: data/experiments/act_film_multi300_edge
 stages:

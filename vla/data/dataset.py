@@ -9,7 +9,10 @@ per step:
   camera (row i = dataset frame i, the exact frame lerobot's pyav decoder returns for it), under
   ``<cache_root>/<content hash>/``. The hash covers ``meta/info.json``, the episode metadata and the
   video bytes, so an edited dataset never reuses a stale cache. Files are written under a temporary
-  name and renamed when complete; a later run (or another rank) memory-maps them.
+  name and renamed when complete; a later run (or another rank) memory-maps them, with the kernel's
+  read-ahead turned off (``MADV_RANDOM``): a batch reads frames at random rows, and read-ahead on each
+  miss reads about ten times the frame (133 KiB for a 12 KiB 64 px frame, measured), which evicts
+  frames still in use when the caches outgrow memory.
 
 A batch is built by numpy indexing: frame t of an episode holds the observation at control step t and
 the chunk target is ``action[t : t + k]``; steps past the episode end repeat its last action and are
@@ -89,6 +92,18 @@ def dataset_content_hash(root: Path, cameras: Sequence[str] = ()) -> str:
             while block := f.read(1 << 22):
                 h.update(block)
     return h.hexdigest()
+
+
+def random_access(arr: np.ndarray) -> bool:
+    """Tell the kernel that a memory-mapped array is read at random rows (``MADV_RANDOM``: no read-ahead).
+    Returns whether the advice was given (False for an in-memory array or where the OS lacks it)."""
+    import mmap
+
+    m = getattr(arr, "_mmap", None)
+    if m is None or not hasattr(mmap, "MADV_RANDOM"):
+        return False
+    m.madvise(mmap.MADV_RANDOM)
+    return True
 
 
 def split_episodes(num_episodes: int, val_episodes: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -346,6 +361,7 @@ class ChunkDataset(ChunkRows):
             raise DataError(
                 f"frame cache {path} has shape {arr.shape} {arr.dtype}, expected {expect} uint8; delete it"
             )
+        random_access(arr)
         return arr
 
     def _build_cache(self, cam: str, path: Path, shape: tuple[int, ...], progress: bool) -> None:
