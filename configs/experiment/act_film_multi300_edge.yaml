@@ -44,6 +44,12 @@
 # deleted; the frame caches are now mapped with MADV_RANDOM (vla/data/dataset.py), which reads 4 KiB per
 # missed frame page instead. The batches and the plan are otherwise unchanged; the rate rule applies to
 # the restart.
+# The rate rule cut the run: the restart (disk reads down from about 500 to about 3 MB/s, the process's
+# CPU busy on the update itself) averaged 0.285 s over updates 10-310, 0.248 s over 310-1,010 and 0.237 s
+# over 1,010-2,010 (process CPU 0.47 s per update, against 0.37 s for act_film_multi300_more's steady
+# state: the CPU is slower today), so the steps are cut to 14,000 (55.3 min at 0.237 s; about 0.75 epochs),
+# checkpoints every 3,500. The run was stopped at update 2,100 (no validation reached) and deleted; this
+# cut was committed before the third start.
 name: act_film_multi300_edge
 root: data/experiments/act_film_multi300_edge
 stages:
@@ -194,11 +200,11 @@ stages:
         - data/experiments/act_film_multi300_more/lerobot
         - ${root}/lerobot
       out: ${root}/act_film
-      steps: 16000
+      steps: 14000
       batch_size: 64
       val_episodes: 50
-      val_every: 4000
-      save_every: 4000
+      val_every: 3500
+      save_every: 3500
       threads: 2
       num_workers: 1
       seed: 0
