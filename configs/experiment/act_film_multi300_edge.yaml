@@ -50,6 +50,25 @@
 # state: the CPU is slower today), so the steps are cut to 14,000 (55.3 min at 0.237 s; about 0.75 epochs),
 # checkpoints every 3,500. The run was stopped at update 2,100 (no validation reached) and deleted; this
 # cut was committed before the third start.
+# Measured (session 51, 2-core AMD EPYC): the sixth dataset: the expert kept 1,126 of 1,200 (cup 236, box 235,
+# bottle 195, move cup 236, move box 224 of 240 each), 338,535 frames; the ten collects took about 14 min and
+# the convert about 29 min. The six datasets hold 4,176 demos (1,253,601 frames). Train (nothing else running)
+# 47.9 min (2,875 s, 14,000 updates, 0.205 s each, about 0.75 epochs) plus 13 s of set-up; validation L1
+# 0.0300, 0.0237, 0.0215, 0.0208 at updates 3,500, 7,000, 10,500, 14,000 (target error 2.58 cm). The final
+# checkpoint, greedy, the ensemble m = 0.1, the test seeds from 100000, 100 per task, paired by seed:
+#   randomized: 215/500 (43.0%, CI 38.7-47.4%; cup 58, box 56, bottle 30, move cup 44, move box 27) against
+#     act_film_multi300_more's 276 (by seed this run won 76, lost 137; McNemar chi2 16.9); knocked_over 170,
+#     no_grasp 63 (the box 38), stopped_short 28, dropped 17, timeout 5, wrong_object 2; 3.16 ms p50. By the
+#     target's offset (scripts/eval_factors.py): 0.42, 0.45, 0.45, 0.41 in the four quarters, against 0.79,
+#     0.64, 0.47, 0.30; the band (offset at least 10 cm) 89 of its 214 episodes against 72, the inner square
+#     126 of 286 against 204.
+#   nominal: 253/500 (50.6%, CI 46.2-55.0%; cup 66, box 70, bottle 32, move cup 54, move box 31) against 414
+#     (19 won, 180 lost; chi2 128.6); knocked_over 164, no_grasp 48, stopped_short 18, dropped 17,
+#     wrong_object 0; 3.62 ms p50 (16.4 ms p95: a fresh-clone test run shared the CPU).
+#   held-out paraphrases: not run (stopped before it started; this policy meets neither target above).
+# Reading: the band demos lifted the band a little and pulled every other scene down, nominal most. In all of
+# them every object sits far from its spot, a layout no nominal or randomized seed draws, in a quarter of the
+# training demos; that is the likelier cause than the 0.75 epochs. Issue 5's 60% randomized: not reached.
 name: act_film_multi300_edge
 root: data/experiments/act_film_multi300_edge
 stages:
