@@ -4,7 +4,8 @@
         data/experiments/act_film_multi300_more/eval/randomized_ensemble0.1
 
 Each episode's scene is drawn again from its seed with the eval's own condition (``metrics.json``'s
-``config.condition``), exactly as ``G1TableEnv.reset`` drew it, so nothing has to be logged at eval time.
+``config.condition``, read with ``vla.eval.metrics.read_run``), exactly as ``G1TableEnv.reset`` drew it, so
+nothing has to be logged at eval time.
 For each factor the episodes are split at its quartiles and the success rate of each quarter is printed:
 the target object's offset from its nominal spot (``offset`` = max(|dx|, |dy|), and ``dx``, ``dy``, world
 frame, metres), its absolute spot (``x``, ``y``, metres), its hue rotation (absolute, degrees), the key
@@ -15,7 +16,6 @@ every quarter.
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
@@ -27,7 +27,8 @@ setup()
 from rich.console import Console  # noqa: E402
 from rich.table import Table  # noqa: E402
 
-from vla.errors import ConfigError  # noqa: E402
+from vla.errors import ConfigError, DataError  # noqa: E402
+from vla.eval.metrics import read_run  # noqa: E402
 from vla.sim import objects as obj  # noqa: E402
 from vla.sim import randomization  # noqa: E402
 from vla.sim.config import ConditionConfig, from_dict  # noqa: E402
@@ -58,18 +59,19 @@ def main(argv: list[str]) -> None:
         usage_error("usage: scripts/eval_factors.py <eval out dir with metrics.json and episodes.jsonl>")
     out = Path(argv[0])
     try:
-        cfg = json.loads((out / "metrics.json").read_text())["config"]["condition"]
-        rows = [json.loads(line) for line in (out / "episodes.jsonl").read_text().splitlines() if line]
-    except (OSError, ValueError, KeyError) as e:
-        usage_error(f"{out}: not a finished vla eval output ({type(e).__name__}: {e}); run vla eval first")
-    try:
+        metrics, records = read_run(out)
+        cfg = metrics.get("config", {}).get("condition")
+        if not isinstance(cfg, dict):
+            raise DataError(f"{out}/metrics.json has no config.condition: run vla eval again")
         condition = from_dict(ConditionConfig, cfg, f"{out}/metrics.json condition")
-    except ConfigError as e:
+    except (DataError, ConfigError) as e:
         usage_error(str(e))
-    ok = np.array([bool(r["success"]) for r in rows])
+    if not records:
+        usage_error(f"{out}/episodes.jsonl holds no episodes: run vla eval with episodes >= 1")
+    ok = np.array([r.success for r in records])
     feats = [
-        factors(randomization.sample(np.random.default_rng(r["seed"]), condition), r["stats"]["target"])
-        for r in rows
+        factors(randomization.sample(np.random.default_rng(r.seed), condition), r.stats["target"])
+        for r in records
     ]
     table = Table(
         title=f"{out}: {ok.sum()}/{len(ok)} ({ok.mean():.1%}), condition {condition.name}, success by quarter"
