@@ -250,6 +250,17 @@ def test_truncation_at_max_steps(phys_env):
 # randomization
 
 
+def _spot_offsets(recs):
+    """(dx, dy) of each object in ``randomization.sample`` records from its nominal spot (m), one row each."""
+    return np.array(
+        [
+            np.subtract(o["xy"], obj.OBJECT_BY_NAME[k].nominal_xy)
+            for r in recs
+            for k, o in r["objects"].items()
+        ]
+    )
+
+
 def test_nominal_and_randomized_sample_disjoint_ranges():
     nominal = randomization.load_condition("nominal")
     rand = randomization.load_condition("randomized")
@@ -272,23 +283,11 @@ def test_nominal_and_randomized_sample_disjoint_ranges():
         assert all(randomization.in_bands(v, getattr(rand, f"light_{key}")) for v in r), key
         assert n.std() > 0
     for name, cond in (("nominal", nominal), ("randomized", rand)):
-        off = np.array(
-            [
-                np.subtract(o["xy"], obj.OBJECT_BY_NAME[k].nominal_xy)
-                for r in recs[name]
-                for k, o in r["objects"].items()
-            ]
-        )
+        off = _spot_offsets(recs[name])
         assert np.all(np.abs(off) <= np.array(cond.position_jitter) + 1e-12)
         cam = values(name, lambda r: [v for c in r["cameras"].values() for v in c["rot_deg"]])
         assert np.all(np.abs(cam) <= max(abs(v) for v in cond.camera_rot_deg))
-    off_r = np.array(
-        [
-            np.subtract(o["xy"], obj.OBJECT_BY_NAME[k].nominal_xy)
-            for r in recs["randomized"]
-            for k, o in r["objects"].items()
-        ]
-    )
+    off_r = _spot_offsets(recs["randomized"])
     assert np.abs(off_r).max() > 0.10  # randomized reaches beyond nominal's +-10 cm
     import json
 
@@ -301,19 +300,12 @@ def test_min_offset_draws_only_the_far_band_and_leaves_other_conditions_unchange
     assert edge.min_offset == 0.10 and edge.position_jitter == rand.position_jitter
 
     def offsets(c, seeds):
-        recs = [randomization.sample(np.random.default_rng(s), c) for s in seeds]
-        return np.array(
-            [
-                np.subtract(o["xy"], obj.OBJECT_BY_NAME[k].nominal_xy)
-                for r in recs
-                for k, o in r["objects"].items()
-            ]
-        )
+        return _spot_offsets([randomization.sample(np.random.default_rng(s), c) for s in seeds])
 
     off = np.abs(offsets(edge, range(100))).max(axis=1)
     assert off.min() >= 0.10 and off.max() <= 0.15 + 1e-12
     assert (np.abs(offsets(rand, range(100))).max(axis=1) < 0.10).any()
-    # min_offset = 0 is one draw per object: a seed gives the layout it gave before the field existed
+    # min_offset = 0 is one draw per object, as randomized draws: the same seeds give the same layouts
     no_min = ConditionConfig(**{**to_dict(edge), "min_offset": 0.0})
     assert np.array_equal(offsets(no_min, range(20)), offsets(rand, range(20)))
 
