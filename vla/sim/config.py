@@ -349,7 +349,7 @@ class ConditionConfig:
             f"condition {self.name}: position_jitter needs [x, y] half-ranges in [0, 0.3] m",
         )
         _check(
-            0 <= self.min_offset < max(self.position_jitter) or self.min_offset == 0,
+            self.min_offset == 0 or 0 < self.min_offset < max(self.position_jitter),
             f"condition {self.name}: min_offset must be in [0, max(position_jitter)) m",
         )
         for name in ("workspace_x", "workspace_y"):
