@@ -70,7 +70,10 @@ def main(argv: list[str]) -> None:
         usage_error(f"{out}/episodes.jsonl holds no episodes: run vla eval with episodes >= 1")
     ok = np.array([r.success for r in records])
     feats = [
-        factors(randomization.sample(np.random.default_rng(r.seed), condition), r.stats["target"])
+        factors(
+            randomization.sample(np.random.default_rng(r.seed), condition, target=r.stats["target"]),
+            r.stats["target"],
+        )
         for r in records
     ]
     table = Table(

@@ -310,6 +310,34 @@ def test_min_offset_draws_only_the_far_band_and_leaves_other_conditions_unchange
     assert np.array_equal(offsets(no_min, range(20)), offsets(rand, range(20)))
 
 
+def test_target_only_min_offset_moves_the_task_object_alone():
+    target_edge = randomization.load_condition("randomized_target_edge")
+    assert target_edge.min_offset_objects == "target"
+    far = {name: [] for name in obj.OBJECT_BY_NAME}
+    for s in range(60):
+        target = ("cup", "box", "bottle")[s % 3]
+        rec = randomization.sample(np.random.default_rng(s), target_edge, target=target)
+        for name, o in rec["objects"].items():
+            off = np.abs(np.subtract(o["xy"], obj.OBJECT_BY_NAME[name].nominal_xy)).max()
+            far[name].append((name == target, off))
+    for name, rows in far.items():
+        assert all(off >= 0.10 for is_target, off in rows if is_target), name
+        assert any(off < 0.10 for is_target, off in rows if not is_target), name
+    with pytest.raises(ConfigError, match="min_offset_objects=target needs the episode's target"):
+        randomization.sample(np.random.default_rng(0), target_edge)
+    with pytest.raises(ConfigError, match="min_offset_objects"):
+        ConditionConfig(position_jitter=[0.15, 0.15], min_offset=0.1, min_offset_objects="every")
+    # the environment passes its task's object: the bottle task's bottle lies in the band
+    env = G1TableEnv(SimConfig(cameras=[]), task=load_task("pick_green_bottle"), condition=target_edge)
+    try:
+        for seed in range(4):
+            env.reset(seed, render=False)
+            o = env.randomization["objects"]["bottle"]
+            assert np.abs(np.subtract(o["xy"], obj.OBJECT_BY_NAME["bottle"].nominal_xy)).max() >= 0.10
+    finally:
+        env.close()
+
+
 def test_camera_pose_jitter_is_small_and_applied(env):
     env.reset(9)
     defaults = env._defaults

@@ -315,8 +315,9 @@ class ConditionConfig:
     position_jitter: half-ranges (m) of the uniform x and y offsets of each object around its nominal
     spot; min_offset (m): smallest Chebyshev offset max(|dx|, |dy|) of each object from its nominal spot
     (0 keeps the whole square; above 0 only the band outside that inner square is drawn, for data aimed
-    at the far spots); workspace_x / workspace_y: [min, max] (m) every object centre must lie in (redrawn
-    otherwise);
+    at the far spots); min_offset_objects: which objects ``min_offset`` holds for, ``all`` or ``target``
+    (only the episode's task object; the others are drawn in the whole square); workspace_x /
+    workspace_y: [min, max] (m) every object centre must lie in (redrawn otherwise);
     min_separation (m): smallest distance between object centres (redrawn otherwise); move_clearance (m):
     the cup's spot 0.16 m to the left and the box's 0.16 m to the right must be this far from the other
     objects. hue_offset_deg: band of hue rotations (degrees) applied to each object's nominal colour.
@@ -329,6 +330,7 @@ class ConditionConfig:
     name: str = "nominal"
     position_jitter: list[float] = field(default_factory=lambda: [0.10, 0.10])
     min_offset: float = 0.0
+    min_offset_objects: str = "all"
     workspace_x: list[float] = field(default_factory=lambda: [0.29, 0.62])
     workspace_y: list[float] = field(default_factory=lambda: [-0.38, 0.12])
     min_separation: float = 0.13
@@ -351,6 +353,10 @@ class ConditionConfig:
         _check(
             self.min_offset == 0 or 0 < self.min_offset < max(self.position_jitter),
             f"condition {self.name}: min_offset must be in [0, max(position_jitter)) m",
+        )
+        _check(
+            self.min_offset_objects in ("all", "target"),
+            f"condition {self.name}: min_offset_objects={self.min_offset_objects!r} must be all | target",
         )
         for name in ("workspace_x", "workspace_y"):
             v = [float(x) for x in getattr(self, name)]

@@ -227,7 +227,7 @@ class G1TableEnv:
         m, d = self._model, self._data
         mujoco.mj_resetData(m, d)
         self.rig.reset(d)
-        self.randomization = randomization.sample(rng, self.condition)
+        self.randomization = randomization.sample(rng, self.condition, target=self._task.object)
         self.randomization["seed"] = seed
         self.randomization["task"] = self._task.name
         randomization.apply(m, d, self.randomization, self._defaults)

@@ -79,13 +79,25 @@ def _offset(rng: np.random.Generator, jx: float, jy: float, min_offset: float) -
     return off
 
 
-def sample_layout(rng: np.random.Generator, c: ConditionConfig) -> dict[str, np.ndarray]:
+def sample_layout(
+    rng: np.random.Generator, c: ConditionConfig, target: str | None = None
+) -> dict[str, np.ndarray]:
     """Object centres (x, y) in metres: each nominal spot plus a uniform offset within
-    ``position_jitter`` (outside the inner square of half-side ``min_offset``), all redrawn together
-    until the layout rules hold."""
+    ``position_jitter`` (outside the inner square of half-side ``min_offset``: for every object, or with
+    ``min_offset_objects: target`` for ``target`` alone), all redrawn together until the layout rules
+    hold."""
     jx, jy = c.position_jitter
+    if c.min_offset > 0 and c.min_offset_objects == "target" and target not in obj.OBJECT_BY_NAME:
+        raise ConfigError(
+            f"condition {c.name}: min_offset_objects=target needs the episode's target object, got "
+            f"{target!r}: pass one of {', '.join(obj.OBJECT_BY_NAME)}"
+        )
+
+    def floor(name: str) -> float:
+        return c.min_offset if c.min_offset_objects == "all" or name == target else 0.0
+
     for _ in range(MAX_DRAWS):
-        xy = {o.name: np.array(o.nominal_xy) + _offset(rng, jx, jy, c.min_offset) for o in obj.OBJECTS}
+        xy = {o.name: np.array(o.nominal_xy) + _offset(rng, jx, jy, floor(o.name)) for o in obj.OBJECTS}
         if _layout_ok(xy, c):
             return xy
     raise ConfigError(
@@ -116,10 +128,14 @@ def _rotvec_quat(rotvec: np.ndarray) -> np.ndarray:
 
 
 def sample(
-    rng: np.random.Generator, c: ConditionConfig, cameras: tuple[str, ...] = ("head", "wrist")
+    rng: np.random.Generator,
+    c: ConditionConfig,
+    cameras: tuple[str, ...] = ("head", "wrist"),
+    target: str | None = None,
 ) -> dict:
-    """Everything one episode randomizes, as a JSON-serializable dict (floats and lists)."""
-    xy = sample_layout(rng, c)
+    """Everything one episode randomizes, as a JSON-serializable dict (floats and lists). ``target``:
+    the task's object (``cup``, ``box``, ``bottle``), needed only by ``min_offset_objects: target``."""
+    xy = sample_layout(rng, c, target)
     objects = {}
     for o in obj.OBJECTS:
         hue = sample_band(rng, c.hue_offset_deg)
