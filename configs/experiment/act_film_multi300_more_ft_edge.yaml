@@ -22,6 +22,25 @@
 # steps cut to fit 700 s at that rate, committed before the restart. Selection: the final checkpoint is the
 # result. Eval as act_film_multi300_more: greedy, the ensemble m = 0.1, the 500 test seeds from 100000,
 # randomized first, then nominal, then held-out paraphrases.
+# Measured (session 52, 2-core AMD EPYC, nothing else running during training): train 9.8 min (586 s, 3,000
+# updates, 0.195 s each; update 510 at 103 s, so the rate rule did not fire) plus 16 s of set-up; with
+# act_film_multi300_more's 2,861 s the policy's training is 3,463 s (57.7 min), within issue 5's hour.
+# Validation (50 episodes of the six datasets) L1 0.0213 and 0.0198 at 1,500 and 3,000 (target error 2.41
+# cm). Greedy, the ensemble m = 0.1, the final checkpoint, the test seeds from 100000, paired by seed:
+#   randomized: 293/500 (58.6%, CI 54.2-62.8%; cup 58, box 77, bottle 34, move cup 72, move box 52) against
+#     act_film_multi300_more's 276 (by seed this run won 68, lost 51; McNemar chi2 2.2) and
+#     act_film_multi300_edge's 215 (126 won, 48 lost; chi2 34.1); the band (target offset at least 10 cm)
+#     109/214 against 72, the inner square 184/286 against 204; knocked_over 122 (the bottle 61), no_grasp
+#     53, stopped_short 16, dropped 15, timeout 1, wrong_object 0; 2.49 ms p50, 3.64 ms p95 per call.
+#   nominal: 335/500 (67.0%, CI 62.8-71.0%; cup 71, box 86, bottle 54, move cup 76, move box 48) against
+#     414 (14 won, 93 lost; chi2 56.9); knocked_over 108 against 45, no_grasp 30, dropped 16, stopped_short
+#     7, timeout 4, wrong_object 0; 3.89 ms p50 (the next experiment's collect shared the CPU).
+#   held-out paraphrases: not run. The eval was stopped at its start: with 293/500 randomized and 335/500
+#     nominal this policy meets neither target, and its CPU time went to the next experiment's data.
+# Reading: the fine-tune carried the band's gain (37 more band successes than the start, more than
+# act_film_multi300_edge's 17 from a fresh init) but cost the inner square 20 and nominal 79, mostly as
+# knock-overs. Whether the cost is the all-objects-far layouts or the fine-tune itself (lr 1e-4 again after
+# the first run's 3e-5 end) is not separated here: act_film_multi300_more_ft_target_edge changes the first.
 name: act_film_multi300_more_ft_edge
 root: data/experiments/act_film_multi300_more_ft_edge
 stages:
