@@ -21,6 +21,30 @@
 # lists the commands that rebuild them.)
 # Planned in session 52 before it ran, after act_film_multi300_more_ft_edge's randomized eval and before its
 # nominal one.
+# Measured (session 52, 2-core AMD EPYC): the expert kept 1,117 of the 1,200 (cup 236, box 236, bottle 184,
+# move cup 237, move box 224; the bottle in the band is the expert's hardest scene), 337,797 frames; the
+# five collects took 25 min (the first two beside the previous experiment's eval) and the convert 26 min;
+# the new frame cache was built (2 min) before the train stage, outside its clock. Six datasets: 4,167 demos,
+# 1,252,863 frames. Train (nothing else running) 725 s (3,000 updates, 0.236 s each; update 510 at 113 s,
+# so the rate rule did not fire) plus 15 s of set-up; with act_film_multi300_more's 2,861 s that is 3,601 s,
+# 1.4 s over issue 5's hour, so by the time rule this result does not count for issue 5. Validation L1
+# 0.0231 and 0.0222 at 1,500 and 3,000 (target error 2.65 cm). Greedy, the ensemble m = 0.1, the final
+# checkpoint, the test seeds from 100000, paired by seed:
+#   randomized: 299/500 (59.8%, CI 55.4-64.0%; cup 58, box 87, bottle 35, move cup 74, move box 45) against
+#     act_film_multi300_more's 276 (by seed this run won 76, lost 53; McNemar chi2 3.8) and
+#     act_film_multi300_more_ft_edge's 293 (41 won, 35 lost; chi2 0.3); the band 109/214 (as ft_edge; 72
+#     before), the inner square 190/286 (ft_edge 184, before 204); knocked_over 133 (the bottle 63),
+#     no_grasp 42, stopped_short 14, dropped 11, timeout 1, wrong_object 0; 3.08 ms p50, 4.30 ms p95.
+#   nominal: 348/500 (69.6%, CI 65.4-73.5%; cup 72, box 92, bottle 48, move cup 85, move box 51) against 414
+#     (16 won, 82 lost; chi2 43.1) and ft_edge's 335 (40 won, 27 lost; chi2 2.1); knocked_over 100 against
+#     45, no_grasp 30, dropped 16, stopped_short 4, timeout 2, wrong_object 0; 3.59 ms p50 (a fresh-clone
+#     test run shared the CPU).
+#   held-out paraphrases: not run (stopped at its start: the policy misses 80% nominal).
+# Reading: moving the target alone kept the band's gain and gave back little of the inner square (190
+# against 184), but nominal stays far below the start (348 against 414), so the nominal loss does not come
+# from the far distractors. Whether it comes from the share of far targets (27% of the frames) or from the
+# fine-tune itself (lr 1e-4 again after the first run's 3e-5 end) is not separated: a fine-tune on the five
+# datasets alone would. One short of 300 randomized and 1.4 s over the hour, this is not issue 5's policy.
 name: act_film_multi300_more_ft_target_edge
 root: data/experiments/act_film_multi300_more_ft_target_edge
 stages:
