@@ -8,6 +8,14 @@
 # the final checkpoint), the same time and rate rules. Eval: nominal first (the question), then randomized.
 #   vla pipeline experiment=act_film_multi300_more_ft_control
 # Planned in session 52 before it ran, after the two fine-tunes' results.
+# Measured (session 52, 2-core AMD EPYC, nothing else running during training): train 654 s (3,000 updates;
+# update 510 at 101 s) plus 11 s of set-up, 3,526 s (58.8 min) with the first run. Validation (the same 50
+# episodes as act_film_multi300_more) L1 0.0254 at 1,500 and 0.0239 at 3,000 (the start: 0.0242). Nominal,
+# test seeds from 100000: 381/500 (76.2%, CI 72.3-79.7%; cup 78, box 98, bottle 63, move cup 80, move box
+# 62) against the start's 414 (20 won, 53 lost; McNemar chi2 14.0) and ft_target_edge's 348 (51 won, 18 lost;
+# chi2 14.8); knocked_over 79, dropped 18, no_grasp 14, stopped_short 8, wrong_object 0; 2.98 ms p50. The
+# randomized eval was stopped at its start (the session's time). Reading: the renewed learning rate alone
+# costs 33 nominal successes, and the far-band data another 33-46; both halves of the loss are real.
 name: act_film_multi300_more_ft_control
 root: data/experiments/act_film_multi300_more_ft_control
 stages:
