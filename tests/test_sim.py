@@ -313,12 +313,12 @@ def test_min_offset_draws_only_the_far_band_and_leaves_other_conditions_unchange
 def test_target_only_min_offset_moves_the_task_object_alone():
     target_edge = randomization.load_condition("randomized_target_edge")
     assert target_edge.min_offset_objects == "target"
-    far = {name: [] for name in obj.OBJECT_BY_NAME}
+    names = list(obj.OBJECT_BY_NAME)
+    far = {name: [] for name in names}
     for s in range(60):
-        target = ("cup", "box", "bottle")[s % 3]
+        target = names[s % len(names)]
         rec = randomization.sample(np.random.default_rng(s), target_edge, target=target)
-        for name, o in rec["objects"].items():
-            off = np.abs(np.subtract(o["xy"], obj.OBJECT_BY_NAME[name].nominal_xy)).max()
+        for name, off in zip(rec["objects"], np.abs(_spot_offsets([rec])).max(axis=1)):
             far[name].append((name == target, off))
     for name, rows in far.items():
         assert all(off >= 0.10 for is_target, off in rows if is_target), name
@@ -332,8 +332,8 @@ def test_target_only_min_offset_moves_the_task_object_alone():
     try:
         for seed in range(4):
             env.reset(seed, render=False)
-            o = env.randomization["objects"]["bottle"]
-            assert np.abs(np.subtract(o["xy"], obj.OBJECT_BY_NAME["bottle"].nominal_xy)).max() >= 0.10
+            off = np.abs(_spot_offsets([env.randomization])).max(axis=1)
+            assert dict(zip(env.randomization["objects"], off))["bottle"] >= 0.10
     finally:
         env.close()
 
