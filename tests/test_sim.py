@@ -338,6 +338,46 @@ def test_target_only_min_offset_moves_the_task_object_alone():
         env.close()
 
 
+def test_condition_files_inherit_through_their_defaults_as_hydra_composes_them(tmp_path, monkeypatch):
+    from vla.config import paths
+    from vla.config.compose import compose_stage
+    from vla.sim.config import load_group
+
+    edge = randomization.load_condition("randomized_edge")
+    target_edge = randomization.load_condition("randomized_target_edge")
+    rand = to_dict(randomization.load_condition("randomized"))
+    # the edge files set only what differs; every other field comes from randomized
+    assert to_dict(edge) == {**rand, "name": "randomized_edge", "min_offset": 0.10}
+    assert to_dict(target_edge) == {
+        **to_dict(edge),
+        "name": "randomized_target_edge",
+        "min_offset_objects": "target",
+    }
+    # the loader and the Hydra apps give the same config for every condition file
+    for name in randomization.condition_names():
+        assert to_dict(compose_stage("collect", [f"condition={name}"]).condition) == to_dict(
+            randomization.load_condition(name)
+        ), name
+    # _self_ first lets the base win; a loop and an unknown base are refused in one line
+    (tmp_path / "condition").mkdir()
+    (tmp_path / "condition" / "base.yaml").write_text("name: base\nmin_separation: 0.2\n")
+    (tmp_path / "condition" / "under.yaml").write_text(
+        "defaults: [_self_, base]\nname: under\nmin_separation: 0.1\n"
+    )
+    (tmp_path / "condition" / "a.yaml").write_text("defaults: [b]\nname: a\n")
+    (tmp_path / "condition" / "b.yaml").write_text("defaults: [a]\nname: b\n")
+    (tmp_path / "condition" / "orphan.yaml").write_text("defaults: [missing]\nname: orphan\n")
+    monkeypatch.setattr(paths, "CONFIG_DIR", tmp_path)
+    under = load_group("condition", "under", ConditionConfig)
+    assert under.name == "base" and under.min_separation == 0.2
+    with pytest.raises(ConfigError, match="condition defaults loop: a -> b -> a"):
+        load_group("condition", "a", ConditionConfig)
+    with pytest.raises(
+        ConfigError, match="unknown condition 'missing' \\(in the defaults of condition/orphan.yaml\\)"
+    ):
+        load_group("condition", "orphan", ConditionConfig)
+
+
 def test_camera_pose_jitter_is_small_and_applied(env):
     env.reset(9)
     defaults = env._defaults

@@ -398,12 +398,25 @@ def group_names(group: str) -> list[str]:
 
 def load_group[T](group: str, name: str, cls: type[T]) -> T:
     """Read ``configs/<group>/<name>.yaml`` into ``cls``; an unknown name raises ConfigError listing the
-    valid ones."""
+    valid ones.
+
+    A file may start from other files of its group as Hydra composes it: ``defaults: [randomized, _self_]``
+    merges ``randomized.yaml`` first and this file's own fields over it (``_self_`` last when left out), so
+    this loader and the Hydra apps give the same config."""
+    return from_dict(cls, _group_fields(group, name, ()), str(configs_dir() / group / f"{name}.yaml"))
+
+
+def _group_fields(group: str, name: str, chain: tuple[str, ...]) -> dict[str, Any]:
+    """The merged fields of ``configs/<group>/<name>.yaml`` with its defaults list resolved in its group."""
     import yaml
+    from omegaconf import OmegaConf
 
     names = group_names(group)
     if name not in names:
-        raise ConfigError(f"unknown {group} {name!r}; valid: {', '.join(names) or '(none found)'}")
+        where = f" (in the defaults of {group}/{chain[-1]}.yaml)" if chain else ""
+        raise ConfigError(f"unknown {group} {name!r}{where}; valid: {', '.join(names) or '(none found)'}")
+    if name in chain:
+        raise ConfigError(f"{group} defaults loop: {' -> '.join((*chain, name))}; remove one of them")
     path = configs_dir() / group / f"{name}.yaml"
     try:
         data = yaml.safe_load(path.read_text()) or {}
@@ -411,8 +424,13 @@ def load_group[T](group: str, name: str, cls: type[T]) -> T:
         raise ConfigError(f"{path}: not valid YAML ({str(e).splitlines()[0]})") from None
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: expected a mapping of fields")
-    data = {k: v for k, v in data.items() if k != "defaults"}
-    return from_dict(cls, data, str(path))
+    defaults = data.pop("defaults", None) or []
+    if not isinstance(defaults, list) or not all(isinstance(d, str) for d in defaults):
+        raise ConfigError(f"{path}: defaults must be a list of {group} names (and _self_), got {defaults!r}")
+    if "_self_" not in defaults:
+        defaults = [*defaults, "_self_"]
+    parts = [data if d == "_self_" else _group_fields(group, d, (*chain, name)) for d in defaults]
+    return OmegaConf.to_container(OmegaConf.merge(*[OmegaConf.create(p) for p in parts]))  # type: ignore[return-value]
 
 
 def to_dict(cfg: Any) -> dict[str, Any]:
