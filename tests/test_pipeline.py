@@ -141,6 +141,27 @@ def test_committed_experiments_compose(tmp_path):
             validate(run.stage, module.SCHEMA, to_overrides(args), multirun=False)  # SystemExit(2) on error
 
 
+def test_stage_entries_share_settings_through_a_yaml_merge_key():
+    # act_film_multi300_more writes its eight collects' common settings once (&collect, <<: *collect)
+    proc = ok(vla("pipeline", "experiment=act_film_multi300_more", "dry_run=true", timeout=120))
+    collects = [shlex.split(line) for line in proc.stdout.splitlines() if line.startswith("vla collect ")]
+    assert len(collects) == 8
+    seeds = []
+    for argv in collects:
+        args = dict(a.split("=", 1) for a in argv[2:])
+        assert {k: args[k] for k in ("episodes", "workers", "sim.image_size", "noise.std", "noise.tau")} == {
+            "episodes": "100",
+            "workers": "2",
+            "sim.image_size": "64",
+            "noise.std": "0.05",
+            "noise.tau": "0.3",
+        }
+        seeds.append(int(args["seed"]))
+        assert (args.get("condition") == "randomized") == (int(args["seed"]) >= 4500)
+        assert args["out"].endswith(("_n_", "_r_")[int(args["seed"]) >= 4500] + args["task"])
+    assert seeds == [4000, 4100, 4200, 4300, 4500, 4600, 4700, 4800]
+
+
 def test_bad_experiment_is_one_line():
     line = one_error_line(vla("pipeline", "experiment=nope", timeout=120))
     assert "unknown experiment 'nope'" in line

@@ -16,6 +16,10 @@ A train entry may also name ``nproc: N`` (N >= 2), a launch option rather than a
 then runs that stage under ``torchrun --standalone --nproc_per_node=N`` (PyTorch DDP, ``gloo`` on CPU),
 so ``batch_size`` is per process and the effective batch is ``batch_size x N`` (``docs/scaling.md``).
 
+Stage entries that share settings may write them once: a YAML anchor on the first (``- collect:
+&collect``) and a merge key in the others (``<<: *collect``, then only the keys that differ); the stage
+runs are the same as with every entry written out.
+
 Every stage entry states its ``seed``; the pipeline's own ``seed`` is added to each, so ``seed=1`` gives
 a whole independent replicate with the seeds of every stage shifted alike (collect and eval stay disjoint).
 """

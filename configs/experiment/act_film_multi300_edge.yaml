@@ -72,7 +72,7 @@
 name: act_film_multi300_edge
 root: data/experiments/act_film_multi300_edge
 stages:
-  - collect:
+  - collect: &collect_randomized_edge
       task: pick_red_cup
       condition: randomized_edge
       episodes: 120
@@ -84,103 +84,48 @@ stages:
       noise.episodes_fraction: 0.75
       out: ${root}/episodes_e_pick_red_cup
   - collect:
+      <<: *collect_randomized_edge
       task: pick_blue_box
-      condition: randomized_edge
-      episodes: 120
       seed: 5150
-      workers: 2
-      sim.image_size: 64
-      noise.std: 0.05
-      noise.tau: 0.3
-      noise.episodes_fraction: 0.75
       out: ${root}/episodes_e_pick_blue_box
   - collect:
+      <<: *collect_randomized_edge
       task: pick_green_bottle
-      condition: randomized_edge
-      episodes: 120
       seed: 5300
-      workers: 2
-      sim.image_size: 64
-      noise.std: 0.05
-      noise.tau: 0.3
-      noise.episodes_fraction: 0.75
       out: ${root}/episodes_e_pick_green_bottle
   - collect:
+      <<: *collect_randomized_edge
       task: move_cup_left
-      condition: randomized_edge
-      episodes: 120
       seed: 5450
-      workers: 2
-      sim.image_size: 64
-      noise.std: 0.05
-      noise.tau: 0.3
-      noise.episodes_fraction: 0.75
       out: ${root}/episodes_e_move_cup_left
   - collect:
+      <<: *collect_randomized_edge
       task: move_box_right
-      condition: randomized_edge
-      episodes: 120
       seed: 5600
-      workers: 2
-      sim.image_size: 64
-      noise.std: 0.05
-      noise.tau: 0.3
-      noise.episodes_fraction: 0.75
       out: ${root}/episodes_e_move_box_right
   - collect:
-      task: pick_red_cup
-      condition: randomized_edge
-      episodes: 120
+      <<: *collect_randomized_edge
       seed: 6000
-      workers: 2
-      sim.image_size: 64
-      noise.std: 0.05
-      noise.tau: 0.3
-      noise.episodes_fraction: 0.75
       out: ${root}/episodes_e2_pick_red_cup
   - collect:
+      <<: *collect_randomized_edge
       task: pick_blue_box
-      condition: randomized_edge
-      episodes: 120
       seed: 6150
-      workers: 2
-      sim.image_size: 64
-      noise.std: 0.05
-      noise.tau: 0.3
-      noise.episodes_fraction: 0.75
       out: ${root}/episodes_e2_pick_blue_box
   - collect:
+      <<: *collect_randomized_edge
       task: pick_green_bottle
-      condition: randomized_edge
-      episodes: 120
       seed: 6300
-      workers: 2
-      sim.image_size: 64
-      noise.std: 0.05
-      noise.tau: 0.3
-      noise.episodes_fraction: 0.75
       out: ${root}/episodes_e2_pick_green_bottle
   - collect:
+      <<: *collect_randomized_edge
       task: move_cup_left
-      condition: randomized_edge
-      episodes: 120
       seed: 6450
-      workers: 2
-      sim.image_size: 64
-      noise.std: 0.05
-      noise.tau: 0.3
-      noise.episodes_fraction: 0.75
       out: ${root}/episodes_e2_move_cup_left
   - collect:
+      <<: *collect_randomized_edge
       task: move_box_right
-      condition: randomized_edge
-      episodes: 120
       seed: 6600
-      workers: 2
-      sim.image_size: 64
-      noise.std: 0.05
-      noise.tau: 0.3
-      noise.episodes_fraction: 0.75
       out: ${root}/episodes_e2_move_box_right
   - convert:
       raw:

@@ -69,7 +69,7 @@
 name: act_film_multi300_more
 root: data/experiments/act_film_multi300_more
 stages:
-  - collect:
+  - collect: &collect
       task: pick_red_cup
       episodes: 100
       seed: 4000
@@ -80,36 +80,21 @@ stages:
       noise.episodes_fraction: 0.75
       out: ${root}/episodes_n_pick_red_cup
   - collect:
+      <<: *collect
       task: pick_blue_box
-      episodes: 100
       seed: 4100
-      workers: 2
-      sim.image_size: 64
-      noise.std: 0.05
-      noise.tau: 0.3
-      noise.episodes_fraction: 0.75
       out: ${root}/episodes_n_pick_blue_box
   - collect:
+      <<: *collect
       task: move_cup_left
-      episodes: 100
       seed: 4200
-      workers: 2
-      sim.image_size: 64
-      noise.std: 0.05
-      noise.tau: 0.3
-      noise.episodes_fraction: 0.75
       out: ${root}/episodes_n_move_cup_left
   - collect:
+      <<: *collect
       task: move_box_right
-      episodes: 100
       seed: 4300
-      workers: 2
-      sim.image_size: 64
-      noise.std: 0.05
-      noise.tau: 0.3
-      noise.episodes_fraction: 0.75
       out: ${root}/episodes_n_move_box_right
-  - collect:
+  - collect: &collect_randomized
       task: pick_red_cup
       condition: randomized
       episodes: 100
@@ -121,37 +106,19 @@ stages:
       noise.episodes_fraction: 0.75
       out: ${root}/episodes_r_pick_red_cup
   - collect:
+      <<: *collect_randomized
       task: pick_blue_box
-      condition: randomized
-      episodes: 100
       seed: 4600
-      workers: 2
-      sim.image_size: 64
-      noise.std: 0.05
-      noise.tau: 0.3
-      noise.episodes_fraction: 0.75
       out: ${root}/episodes_r_pick_blue_box
   - collect:
+      <<: *collect_randomized
       task: move_cup_left
-      condition: randomized
-      episodes: 100
       seed: 4700
-      workers: 2
-      sim.image_size: 64
-      noise.std: 0.05
-      noise.tau: 0.3
-      noise.episodes_fraction: 0.75
       out: ${root}/episodes_r_move_cup_left
   - collect:
+      <<: *collect_randomized
       task: move_box_right
-      condition: randomized
-      episodes: 100
       seed: 4800
-      workers: 2
-      sim.image_size: 64
-      noise.std: 0.05
-      noise.tau: 0.3
-      noise.episodes_fraction: 0.75
       out: ${root}/episodes_r_move_box_right
   - convert:
       raw:

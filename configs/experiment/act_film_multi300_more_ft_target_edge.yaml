@@ -48,7 +48,7 @@
 name: act_film_multi300_more_ft_target_edge
 root: data/experiments/act_film_multi300_more_ft_target_edge
 stages:
-  - collect:
+  - collect: &collect_randomized_target_edge
       task: pick_red_cup
       condition: randomized_target_edge
       episodes: 240
@@ -60,48 +60,24 @@ stages:
       noise.episodes_fraction: 0.75
       out: ${root}/episodes_t_pick_red_cup
   - collect:
+      <<: *collect_randomized_target_edge
       task: pick_blue_box
-      condition: randomized_target_edge
-      episodes: 240
       seed: 7300
-      workers: 2
-      sim.image_size: 64
-      noise.std: 0.05
-      noise.tau: 0.3
-      noise.episodes_fraction: 0.75
       out: ${root}/episodes_t_pick_blue_box
   - collect:
+      <<: *collect_randomized_target_edge
       task: pick_green_bottle
-      condition: randomized_target_edge
-      episodes: 240
       seed: 7600
-      workers: 2
-      sim.image_size: 64
-      noise.std: 0.05
-      noise.tau: 0.3
-      noise.episodes_fraction: 0.75
       out: ${root}/episodes_t_pick_green_bottle
   - collect:
+      <<: *collect_randomized_target_edge
       task: move_cup_left
-      condition: randomized_target_edge
-      episodes: 240
       seed: 7900
-      workers: 2
-      sim.image_size: 64
-      noise.std: 0.05
-      noise.tau: 0.3
-      noise.episodes_fraction: 0.75
       out: ${root}/episodes_t_move_cup_left
   - collect:
+      <<: *collect_randomized_target_edge
       task: move_box_right
-      condition: randomized_target_edge
-      episodes: 240
       seed: 8200
-      workers: 2
-      sim.image_size: 64
-      noise.std: 0.05
-      noise.tau: 0.3
-      noise.episodes_fraction: 0.75
       out: ${root}/episodes_t_move_box_right
   - convert:
       raw:
