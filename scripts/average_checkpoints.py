@@ -1,4 +1,6 @@
-"""Average the weights of one run's checkpoints into a checkpoint that ``vla eval`` loads like any other.
+"""Average the weights of one run's checkpoints (or of a start and its fine-tune) into one checkpoint.
+
+``vla eval`` loads the result like any other checkpoint.
 
     .venv/bin/python scripts/average_checkpoints.py \\
         data/experiments/act_film_multi300_novae_18k/act_film/checkpoints/{009000,013500,018000} \\
@@ -6,8 +8,10 @@
 
 Checkpoint averaging as fairseq's ``average_checkpoints.py`` does it, or LAWA (the latest-weight average
 of Kaddour 2022): a uniform mean of the floating-point weights of checkpoints saved along one run
-(``vla.policies.average_checkpoints``). The result goes to ``<out>/<step:06d>/``, where the step is the
-last checkpoint's unless ``--step`` names one; its meta records ``averaged_from``. Then
+(``vla.policies.average_checkpoints``). ``--weights`` gives a weighted mean instead, e.g. WiSE-FT
+(Wortsman et al. 2022) of a start and its ``init_from`` fine-tune, ``--weights 0.5 0.5`` or ``0.7 0.3``.
+The result goes to ``<out>/<step:06d>/``, where the step is the last checkpoint's unless ``--step`` names
+one; its meta records ``averaged_from`` (and ``averaged_weights``). Then
 ``vla eval checkpoint=<out>/<step:06d>`` measures it. Exit code 2, with a one-line error, on a missing or
 corrupt checkpoint, checkpoints of different policies (config, features or normalization), or an
 existing output (``--overwrite`` replaces it).
@@ -31,6 +35,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument(
         "--step", type=int, default=None, help="the step recorded (default: the last checkpoint's)"
     )
+    p.add_argument(
+        "--weights",
+        type=float,
+        nargs="+",
+        default=None,
+        help="one weight per checkpoint, scaled to sum to 1 (default: uniform); e.g. WiSE-FT's 1-alpha alpha",
+    )
     p.add_argument("--overwrite", action="store_true", help="replace an existing <out>/<step:06d>/")
     args = p.parse_args(argv)
     try:
@@ -38,11 +49,14 @@ def main(argv: list[str] | None = None) -> int:
         if len(set(dirs)) != len(dirs):
             raise VLAError("a checkpoint is named twice: name each one once (a uniform average)")
         step = args.step if args.step is not None else int(read_meta(dirs[-1])["step"])
-        written = average_checkpoints(dirs, args.out, step=step, overwrite=args.overwrite)
+        written = average_checkpoints(
+            dirs, args.out, step=step, overwrite=args.overwrite, weights=args.weights
+        )
     except VLAError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
-    print(f"wrote {written} (the mean of {len(dirs)} checkpoints: {', '.join(d.name for d in dirs)})")
+    how = "mean" if args.weights is None else f"weighted mean ({', '.join(f'{w:g}' for w in args.weights)})"
+    print(f"wrote {written} (the {how} of {len(dirs)} checkpoints: {', '.join(d.name for d in dirs)})")
     return 0
 
 

@@ -593,6 +593,42 @@ def test_average_checkpoints_is_the_mean_of_the_weights_and_refuses_other_polici
     assert not (tmp_path / "avg" / "000009").exists()
 
 
+def test_weighted_average_mixes_a_start_and_its_fine_tune(tmp_path: Path, data, capsys):
+    """WiSE-FT: ``weights`` scale to sum to 1 and give (1 - alpha) * start + alpha * fine-tune; the meta
+    records them; a wrong count, a negative or NaN weight, or all zeros is one line and writes nothing."""
+    _, norm = data
+    start, tuned = (build("tiny_tokens", norm, seed=s) for s in (0, 1))
+    paths = [
+        save_checkpoint(tmp_path / "start", start, step=5),
+        save_checkpoint(tmp_path / "ft", tuned, step=9),
+    ]
+    out = average_checkpoints(paths, tmp_path / "wise", step=9, weights=[3, 1])
+    mixed = load_policy(out).state_dict()
+    a, b = start.state_dict(), tuned.state_dict()
+    k = next(k for k, v in a.items() if v.is_floating_point() and v.numel() > 100)
+    torch.testing.assert_close(mixed[k], (0.75 * a[k].double() + 0.25 * b[k].double()).to(a[k].dtype))
+    assert not torch.allclose(mixed[k], (a[k] + b[k]) / 2)
+    assert read_meta(out)["averaged_weights"] == [0.75, 0.25]
+    assert "averaged_weights" not in read_meta(average_checkpoints(paths, tmp_path / "wise", step=1))
+    for weights, message in (
+        ([1.0], "1 weights for 2 checkpoints"),
+        ([1.0, -0.5], "must be finite, non-negative"),
+        ([float("nan"), 1.0], "must be finite, non-negative"),
+        ([0.0, 0.0], "not all zero"),
+    ):
+        with pytest.raises(DataError, match=message):
+            average_checkpoints(paths, tmp_path / "wise", step=2, weights=weights)
+    assert sorted(d.name for d in (tmp_path / "wise").iterdir()) == ["000001", "000009"]
+    script = load_script("average_checkpoints")
+    argv = [str(p) for p in paths] + ["--out", str(tmp_path / "cli"), "--weights", "0.5", "0.5"]
+    assert script.main(argv) == 0
+    assert "weighted mean (0.5, 0.5)" in capsys.readouterr().out
+    torch.testing.assert_close(load_policy(tmp_path / "cli" / "000009").state_dict()[k], (a[k] + b[k]) / 2)
+    assert script.main(argv[:-1] + ["--step", "3"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "1 weights for 2 checkpoints" in err and len(err.splitlines()) == 1
+
+
 def test_bench_grpo_averages_the_last_iterations_and_reuses_or_replaces_it(tmp_path: Path, data):
     """``scripts/bench_grpo.py``'s window average: the iterations present among the last ``window`` (1-based),
     at ``<out>/averaged<window>/<iteration>``; reused while it averages the same members, replaced when

@@ -405,6 +405,15 @@ def test_init_from_fine_tunes_a_checkpoint_and_keeps_its_bounds(tmp_path):
         torch.testing.assert_close(w[fine][k], v, atol=1e-6, rtol=0)
     assert any(not torch.allclose(w[fresh][k], v) for k, v in w[base].items() if v.is_floating_point())
     assert json.loads((fine / "checkpoints/last/meta.json").read_text())["step"] == 1  # updates start afresh
+    # a start and its fine-tune are one policy, so their weights mix (WiSE-FT); a fresh run's are not
+    from vla.policies import average_checkpoints
+
+    mixed = average_checkpoints(
+        [base / "checkpoints/last", fine / "checkpoints/last"], tmp_path / "wise", step=1, weights=[0.5, 0.5]
+    )
+    assert json.loads((mixed / "normalization.json").read_text()) == norm[base]
+    with pytest.raises(DataError, match="their normalization differs"):
+        average_checkpoints([fresh / "checkpoints/last", base / "checkpoints/last"], tmp_path / "w2", step=2)
     wide = dict(POLICIES["tiny"], hidden_dim=64)
     with pytest.raises(ConfigError, match=r"init_from: policy.hidden_dim=64 here but 128 in") as info:
         train(make_cfg(other, tmp_path / "wide", policy=wide, steps=1, init_from=str(base)))

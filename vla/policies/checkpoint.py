@@ -18,6 +18,7 @@ is a relative symlink replaced atomically, so a crash never leaves a half-writte
 from __future__ import annotations
 
 import json
+import math
 import os
 import shutil
 import uuid
@@ -313,20 +314,27 @@ def average_checkpoints(
     step: int,
     update_last: bool = False,
     overwrite: bool = False,
+    weights: list[float] | None = None,
 ) -> Path:
-    """Average the weights of ``paths`` (uniformly; checkpoint averaging as fairseq's
-    ``average_checkpoints.py`` or LAWA, the latest-weight average of Kaddour 2022) into
-    ``<checkpoints_dir>/<step:06d>/``, a checkpoint that eval loads like any other; returns its dir.
+    """Average the weights of ``paths`` into ``<checkpoints_dir>/<step:06d>/``, a checkpoint that eval
+    loads like any other; returns its dir.
+
+    Uniformly by default: checkpoint averaging as fairseq's ``average_checkpoints.py`` or LAWA (the
+    latest-weight average of Kaddour 2022) along one run. ``weights`` (one per path, non-negative, not all
+    zero; scaled to sum to 1) gives a weighted mean instead, e.g. WiSE-FT (Wortsman et al. 2022): a start
+    and its fine-tune (``init_from``, which keeps the start's normalization) mixed as
+    ``(1 - alpha) * start + alpha * fine-tune``.
 
     Every checkpoint must be the same policy: the same config, features and normalization, else a
     one-line :class:`DataError` names the first one that differs. Floating-point tensors are averaged
     in float64 and cast back; any other tensor (integer buffers) must be equal in all of them. The meta
     of the last path is kept (dataset, robot, train, grpo, ...) with ``averaged_from``: the step dirs
-    averaged, in order. No train state is written: an average is evaluated, not resumed. An existing
-    ``<checkpoints_dir>/<step:06d>/`` is refused (a one-line :class:`DataError`, before any checkpoint is
-    read) unless ``overwrite``."""
+    averaged, in order (and ``averaged_weights`` when ``weights`` is given). No train state is written:
+    an average is evaluated, not resumed. An existing ``<checkpoints_dir>/<step:06d>/`` is refused (a
+    one-line :class:`DataError`, before any checkpoint is read) unless ``overwrite``."""
     if not paths:
         raise DataError("average_checkpoints needs at least one checkpoint")
+    mix = _mixing_weights(weights, len(paths))
     _check_new_step_dir(checkpoints_dir, step, overwrite)
     dirs = [resolve_checkpoint_dir(p) for p in paths]
     ref_dir = dirs[-1]
@@ -334,8 +342,10 @@ def average_checkpoints(
     ref_cfg, ref_norm = ref.config.to_dict(), ref.normalization.to_json()
     ref_meta = read_meta(ref_dir)
     state = ref.state_dict()
-    totals = {k: v.detach().to(torch.float64).clone() for k, v in state.items() if v.is_floating_point()}
-    for d in dirs[:-1]:
+    # the uniform mean sums, then divides (as before weights existed: the same bits)
+    scale = [1.0] * len(dirs) if weights is None else mix
+    totals = {k: v.detach().to(torch.float64) * scale[-1] for k, v in state.items() if v.is_floating_point()}
+    for w, d in zip(scale[:-1], dirs[:-1], strict=True):
         m = load_policy(d)
         for what, a, b in (
             ("policy", m.name, ref.name),
@@ -345,20 +355,36 @@ def average_checkpoints(
         ):
             if a != b:
                 raise DataError(
-                    f"cannot average {d} with {ref_dir}: their {what} differs (average one run's checkpoints)"
+                    f"cannot average {d} with {ref_dir}: their {what} differs "
+                    "(average one policy: one run's checkpoints, or a start and its init_from fine-tune)"
                 )
         for k, v in m.state_dict().items():
             if k in totals:
-                totals[k] += v.detach().to(torch.float64)
+                totals[k] += v.detach().to(torch.float64) * w
             elif not torch.equal(v, state[k]):
                 raise DataError(f"cannot average {d} with {ref_dir}: their non-float tensor {k} differs")
     with torch.no_grad():
         for k, total in totals.items():
-            state[k].copy_((total / len(dirs)).to(state[k].dtype))
+            state[k].copy_((total if weights is not None else total / len(dirs)).to(state[k].dtype))
     own = _own_meta(ref, step)
     extra = {k: v for k, v in ref_meta.items() if k not in own}
     extra["averaged_from"] = [str(d) for d in dirs]
+    if weights is not None:
+        extra["averaged_weights"] = mix
     return save_checkpoint(checkpoints_dir, ref, step=step, extra_meta=extra, update_last=update_last)
+
+
+def _mixing_weights(weights: list[float] | None, n: int) -> list[float]:
+    """``weights`` scaled to sum to 1 (uniform when None); a one-line DataError for a wrong count, a
+    negative or non-finite weight, or all zeros."""
+    if weights is None:
+        return [1.0 / n] * n
+    w = [float(x) for x in weights]
+    if len(w) != n:
+        raise DataError(f"{len(w)} weights for {n} checkpoints: give one weight per checkpoint")
+    if not all(math.isfinite(x) and x >= 0 for x in w) or sum(w) <= 0:
+        raise DataError(f"weights {w} must be finite, non-negative and not all zero")
+    return [x / sum(w) for x in w]
 
 
 def unaveraged_checkpoint(path: str | Path, checkpoints_dir: str | Path, *, overwrite: bool = False) -> Path:
