@@ -22,8 +22,9 @@
 #   this run's training, set-up and averaging must stay within 3,600 s, or the result is reported and does
 #   not count for issue 5. Rate rule: if update 510 is reached after more than 120 s, the run is stopped,
 #   deleted and its steps cut to fit, committed before the restart.
-# - Eval: greedy, the ensemble m = 0.1, the 500 test seeds from 100000, paired by seed with both endpoints:
-#   randomized, then nominal, then held-out paraphrases.
+# - Eval: greedy, the ensemble m = 0.1, the 500 test seeds from 100000: randomized, then nominal, then
+#   held-out paraphrases. Paired by seed with the endpoints where their per-seed results are on disk (the
+#   evals are deterministic, so the start's can be rerun: act_film_multi300_more 'only=[eval]').
 #   vla pipeline experiment=act_film_multi300_more_wise_target_edge 'only=[train]'
 #   .venv/bin/python scripts/average_checkpoints.py \
 #       data/experiments/act_film_multi300_more/act_film/checkpoints/015000 \
