@@ -4,8 +4,8 @@
         data/experiments/act_film_multi300_more/eval/randomized_ensemble0.1
 
 Each episode's scene is drawn again from its seed with the eval's own condition (``metrics.json``'s
-``config.condition``, read with ``vla.eval.metrics.read_run``), exactly as ``G1TableEnv.reset`` drew it, so
-nothing has to be logged at eval time.
+``config.condition``; ``vla.eval.compare.scene``), exactly as ``G1TableEnv.reset`` drew it, so nothing has
+to be logged at eval time.
 For each factor the episodes are split at its quartiles and the success rate of each quarter is printed:
 the target object's offset from its nominal spot (``offset`` = max(|dx|, |dy|), and ``dx``, ``dy``, world
 frame, metres), its absolute spot (``x``, ``y``, metres), its hue rotation (absolute, degrees), the key
@@ -28,10 +28,8 @@ from rich.console import Console  # noqa: E402
 from rich.table import Table  # noqa: E402
 
 from vla.errors import ConfigError, DataError  # noqa: E402
-from vla.eval.metrics import read_run  # noqa: E402
+from vla.eval.compare import load_runs, scene, target_offset  # noqa: E402
 from vla.sim import objects as obj  # noqa: E402
-from vla.sim import randomization  # noqa: E402
-from vla.sim.config import ConditionConfig, from_dict  # noqa: E402
 
 
 def factors(record: dict, target: str) -> dict[str, float]:
@@ -40,7 +38,7 @@ def factors(record: dict, target: str) -> dict[str, float]:
     dx, dy = np.subtract(o["xy"], obj.OBJECT_BY_NAME[target].nominal_xy)
     light = record["light"]
     return {
-        "offset (m)": float(max(abs(dx), abs(dy))),
+        "offset (m)": target_offset(record, target),
         "dx (m)": float(dx),
         "dy (m)": float(dy),
         "x (m)": float(o["xy"][0]),
@@ -59,23 +57,11 @@ def main(argv: list[str]) -> None:
         usage_error("usage: scripts/eval_factors.py <eval out dir with metrics.json and episodes.jsonl>")
     out = Path(argv[0])
     try:
-        metrics, records = read_run(out)
-        cfg = metrics.get("config", {}).get("condition")
-        if not isinstance(cfg, dict):
-            raise DataError(f"{out}/metrics.json has no config.condition: run vla eval again")
-        condition = from_dict(ConditionConfig, cfg, f"{out}/metrics.json condition")
+        ((_, condition, records),) = load_runs([out])
     except (DataError, ConfigError) as e:
         usage_error(str(e))
-    if not records:
-        usage_error(f"{out}/episodes.jsonl holds no episodes: run vla eval with episodes >= 1")
     ok = np.array([r.success for r in records])
-    feats = [
-        factors(
-            randomization.sample(np.random.default_rng(r.seed), condition, target=r.stats["target"]),
-            r.stats["target"],
-        )
-        for r in records
-    ]
+    feats = [factors(scene(r, condition), r.stats["target"]) for r in records]
     table = Table(
         title=f"{out}: {ok.sum()}/{len(ok)} ({ok.mean():.1%}), condition {condition.name}, success by quarter"
     )

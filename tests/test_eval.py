@@ -600,3 +600,63 @@ def test_probe_drift_compares_closed_loop_states_with_the_experts(tmp_path):
     assert dev["0"] == 0.0 and dev["20"] > 0.0 and dev["40"] is None  # capped at 30 steps
     assert len(row["final_waist_roll_pitch_rad"]) == 2 and 0.0 <= row["share_waist_at_limit"] <= 1.0
     assert probe.main([*argv, "--out", str(out)]) == 2  # an existing output is kept
+
+
+def test_compare_evals_pairs_runs_by_seed_and_splits_the_band(tmp_path, capsys):
+    """``scripts/compare_evals.py``: won/lost/McNemar on the shared (task, seed) episodes, the inner square
+    and the band from the scenes drawn again, bit-identical episodes counted; other conditions, runs with
+    no shared episode and missing runs exit 2 with one line."""
+    from vla.eval.compare import mcnemar, scene, target_offset
+    from vla.sim.config import to_dict
+    from vla.sim.randomization import load_condition
+
+    rand = load_condition("randomized")
+    a = _records(60, rng_seed=1)
+    b = _records(60, rng_seed=2)[:50]  # the other run holds the first 50 episodes only
+    for r in (*a, *b):
+        r.stats = {"target": "cup"}  # both tasks move the cup
+        r.digest = f"{r.seed}-{r.success}"  # equal digests where both runs did the same
+    run_a = _shard_dir(tmp_path, "a", a, {"condition": to_dict(rand)})
+    run_b = _shard_dir(tmp_path, "b", b, {"condition": to_dict(rand)})
+    script = load_script("compare_evals")
+    assert script.main([str(run_a), str(run_b)]) == 0
+    out = capsys.readouterr().out
+    pairs = list(zip(a[:50], b, strict=True))
+    won = sum(x.success and not y.success for x, y in pairs)
+    lost = sum(y.success and not x.success for x, y in pairs)
+    chi2, p = mcnemar(won, lost)
+    assert won + lost > 0
+    far = {x.seed for x, _ in pairs if target_offset(scene(x, rand), "cup") >= 0.10}
+    assert 0 < len(far) < 50  # randomized's +-15 cm draws both sides of 10 cm
+    band_won = sum(x.success and not y.success for x, y in pairs if x.seed in far)
+    same = sum(x.success == y.success for x, y in pairs)
+
+    def row(label):
+        return next(line for line in out.splitlines() if line.rstrip(" │").endswith(label)).split("│")[1:-1]
+
+    a_ok, b_ok = sum(x.success for x, _ in pairs), sum(y.success for _, y in pairs)
+    assert [c.strip() for c in row("all")] == [
+        "50", str(a_ok), str(b_ok), str(won), str(lost), f"{chi2:.1f}", f"{p:.3g}", str(same), "all",
+    ]  # fmt: skip
+    assert row("band (>= 0.1 m)")[0].strip() == str(len(far)) and row("band (>= 0.1 m)")[3].strip() == str(
+        band_won
+    )
+    assert row("inner (< 0.1 m)")[0].strip() == str(50 - len(far))
+    assert row("pick_red_cup")[0].strip() == "25"
+    assert mcnemar(0, 0) == (0.0, 1.0) and mcnemar(10, 0)[1] == pytest.approx(2 / 2**10)
+    # nominal's +-10 cm never reaches the band: no split
+    nominal = _shard_dir(tmp_path, "n", a, {"condition": to_dict(load_condition("nominal"))})
+    nominal_b = _shard_dir(tmp_path, "nb", b, {"condition": to_dict(load_condition("nominal"))})
+    assert script.main([str(nominal), str(nominal_b)]) == 0
+    assert "band" not in capsys.readouterr().out
+    elsewhere = _shard_dir(tmp_path, "c", _records(5, seed0=900), {"condition": to_dict(rand)})
+    for argv, message in (
+        ([str(run_a), str(nominal)], "ran under condition nominal but"),
+        ([str(run_a), str(elsewhere)], "share no episode (task, seed)"),
+        ([str(run_a), str(tmp_path / "missing")], "not an eval output directory"),
+        ([str(run_a)], "usage: scripts/compare_evals.py"),
+    ):
+        with pytest.raises(SystemExit) as info:
+            script.main(argv)
+        err = capsys.readouterr().err.strip()
+        assert info.value.code == 2 and message in err and len(err.splitlines()) == 1, err

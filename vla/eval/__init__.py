@@ -7,4 +7,5 @@
 - :mod:`vla.eval.video`: head + wrist mp4s with the instruction and outcome on the frame.
 - :mod:`vla.eval.report`: report.md, the success-rate chart, the terminal table.
 - :mod:`vla.eval.harness`: the in-worker episode handler, run-directory writing and shard merging.
+- :mod:`vla.eval.compare`: runs paired by seed (McNemar) and the scenes their episodes were drawn in.
 """
