@@ -12,6 +12,7 @@ import sys
 import time
 
 import pytest
+import torch
 import yaml
 from bc_data import shared_dataset
 from cli_helpers import ROOT, alive, child_pids, ok, one_error_line, vla
@@ -160,6 +161,36 @@ def test_stage_entries_share_settings_through_a_yaml_merge_key():
         assert (args.get("condition") == "randomized") == (int(args["seed"]) >= 4500)
         assert args["out"].endswith(("_n_", "_r_")[int(args["seed"]) >= 4500] + args["task"])
     assert seeds == [4000, 4100, 4200, 4300, 4500, 4600, 4700, 4800]
+
+
+def test_average_stage_mixes_checkpoints_and_the_pipeline_reuses_it(tmp_path):
+    from safetensors.torch import load_file
+
+    from vla.policies import read_meta
+    from vla.policies.checkpoint import resolve_checkpoint_dir
+
+    a = save_tiny_checkpoint(tmp_path / "a", 32, seed=0)
+    b = save_tiny_checkpoint(tmp_path / "b", 32, seed=1)
+    out = tmp_path / "wise"
+    args = (f"checkpoints=[{a},{b}]", "weights=[3,1]", f"out={out}")
+    shown = ok(vla("average", *args, timeout=300)).stdout
+    assert "vla average" in shown and "0.75" in shown and "0.25" in shown
+    assert resolve_checkpoint_dir(out) == (out / "000000").resolve()  # eval's checkpoint=<out> finds it
+    assert (out / "average.yaml").is_file() and read_meta(out)["averaged_weights"] == [0.75, 0.25]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["weights"] == [0.75, 0.25]
+    assert summary["members"] == [str(resolve_checkpoint_dir(d)) for d in (a, b)]
+    assert 0 < summary["seconds"] < 60
+    wa, wb, mixed = (load_file(str(resolve_checkpoint_dir(d) / "model.safetensors")) for d in (a, b, out))
+    k = next(k for k, v in wa.items() if v.is_floating_point() and v.numel() > 100)
+    torch.testing.assert_close(mixed[k], 0.75 * wa[k] + 0.25 * wb[k])
+    assert plan(StageRun(0, "average", {"out": str(out), "seed": 0})) == ("reuse", [])
+    assert plan(StageRun(0, "average", {"out": str(tmp_path / "other"), "seed": 0})) == ("run", [])
+    before = (out / "000000" / "model.safetensors").read_bytes()
+    assert "exists" in one_error_line(vla("average", *args, timeout=300))
+    assert (out / "000000" / "model.safetensors").read_bytes() == before
+    line = one_error_line(vla("average", f"checkpoints=[{a},{tmp_path / 'nope'}]", f"out={tmp_path / 'x'}"))
+    assert "does not exist" in line and not (tmp_path / "x").exists()
 
 
 def test_bad_experiment_is_one_line():

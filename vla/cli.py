@@ -19,6 +19,7 @@ STAGES: dict[str, str] = {
     "grpo": "vla.stages.grpo",
     "eval": "vla.stages.eval",
     "render": "vla.stages.render",
+    "average": "vla.stages.average",
     "pipeline": "vla.stages.pipeline",
 }
 

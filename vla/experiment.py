@@ -10,6 +10,7 @@ done:
 - convert is skipped when its ``out`` holds a finished dataset (``meta/vla_convert.yaml``);
 - train and grpo are skipped when ``out/checkpoints/last`` is at the requested ``steps`` / ``iterations``
   and resumed (``resume=true``) when it is behind;
+- average is skipped when ``out`` holds its result (``out/average.yaml`` and ``out/last``);
 - eval is skipped when ``out/metrics.json`` exists.
 
 A train entry may also name ``nproc: N`` (N >= 2), a launch option rather than an override: the pipeline
@@ -39,7 +40,7 @@ from typing import Any
 from vla.errors import ConfigError, DataError
 from vla.proc import die_with_parent
 
-RUNNABLE = ("collect", "convert", "train", "grpo", "eval")
+RUNNABLE = ("collect", "convert", "train", "grpo", "average", "eval")
 """Stages an experiment may contain, in the order a pipeline normally runs them."""
 
 LAUNCHABLE = ("train",)
@@ -159,6 +160,8 @@ def plan(run: StageRun) -> tuple[str, list[str]]:
         return ("reuse", []) if (out / "meta" / "vla_convert.yaml").is_file() else ("run", [])
     if run.stage == "eval":
         return ("reuse", []) if (out / "metrics.json").is_file() else ("run", [])
+    if run.stage == "average":
+        return ("reuse", []) if (out / "average.yaml").is_file() and (out / "last").exists() else ("run", [])
     if run.stage in ("train", "grpo"):
         step = _last_step(out)
         if step is None:
