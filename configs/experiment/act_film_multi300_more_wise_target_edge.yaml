@@ -15,26 +15,22 @@
 #   lr 1e-4, warm-up 100, cosine to 1e-5; batch 64, threads 2, num_workers 1, seed 0; 50 validation
 #   episodes) but 2,800 updates in place of 3,000, so that it fits issue 5's hour: 3,000 took 725 s plus 15 s
 #   of set-up, 1.4 s over it.
-# - Average: the uniform mean of the start's and the fine-tune's final weights (alpha = 0.5, chosen before
-#   the run; no other alpha is scored on the test seeds), with scripts/average_checkpoints.py into
-#   ${root}/wise/002800; that checkpoint is the result.
+# - Average: the mean of the start's and the fine-tune's final weights, weights [0.5, 0.5] (alpha = 0.5,
+#   chosen before the run; no other alpha is scored on the test seeds), with the vla average stage into
+#   ${root}/wise (step 2800, and last); that checkpoint is the result.
 # - Time rule: act_film_multi300_more's 2,861 s (session 50: 2,849 s of training plus 12 s of set-up) plus
-#   this run's training, set-up and averaging must stay within 3,600 s, or the result is reported and does
+#   this run's training, set-up and averaging (wise/summary.json's seconds) must stay within 3,600 s, or the result is reported and does
 #   not count for issue 5. Rate rule: if update 510 is reached after more than 120 s, the run is stopped,
 #   deleted and its steps cut to fit, committed before the restart.
 # - Eval: greedy, the ensemble m = 0.1, the 500 test seeds from 100000: randomized, then nominal, then
 #   held-out paraphrases. Paired by seed with the endpoints where their per-seed results are on disk (the
 #   evals are deterministic, so the start's can be rerun: act_film_multi300_more 'only=[eval]').
-#   vla pipeline experiment=act_film_multi300_more_wise_target_edge 'only=[train]'
-#   .venv/bin/python scripts/average_checkpoints.py \
-#       data/experiments/act_film_multi300_more/act_film/checkpoints/015000 \
-#       data/experiments/act_film_multi300_more_wise_target_edge/act_film/checkpoints/002800 \
-#       --out data/experiments/act_film_multi300_more_wise_target_edge/wise
-#   vla pipeline experiment=act_film_multi300_more_wise_target_edge 'only=[eval]'
+#   vla pipeline experiment=act_film_multi300_more_wise_target_edge
 # (needs the five datasets, act_film_multi300_more's final checkpoint and act_film_multi300_more_ft_target_edge's
 # band dataset: act_film_multi300_more's and act_film_multi300_more_ft_target_edge's headers list the commands
 # that rebuild them.)
-# Planned in session 53 before any of it ran.
+# Planned in session 53 before any of it ran (the average became a pipeline stage, vla average, before it
+# ran too).
 name: act_film_multi300_more_wise_target_edge
 root: data/experiments/act_film_multi300_more_wise_target_edge
 stages:
@@ -71,8 +67,15 @@ stages:
       threads: 2
       num_workers: 1
       seed: 0
+  - average:
+      checkpoints:
+        - data/experiments/act_film_multi300_more/act_film/checkpoints/015000
+        - ${root}/act_film/checkpoints/002800
+      weights: [0.5, 0.5]
+      out: ${root}/wise
+      seed: 0
   - eval: &eval
-      checkpoint: ${root}/wise/002800
+      checkpoint: ${root}/wise
       task: all
       condition: randomized
       episodes: 500
