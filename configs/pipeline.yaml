@@ -3,6 +3,7 @@
 #   vla pipeline experiment=act_cpu only=[eval]  (just its eval stages)
 #   vla pipeline experiment=act_cpu seed=1       (a replicate: every stage's seed + 1)
 #   vla pipeline experiment=act_cpu dry_run=true (print the commands)
+#   vla pipeline experiment=act_film_multi300_more run_needs=false (skip the experiments it needs: its datasets)
 defaults:
   - pipeline_schema
   - experiment: demo

@@ -20,7 +20,15 @@ from policy_helpers import save_tiny_checkpoint
 
 from vla.config import CONFIG_DIR
 from vla.errors import ConfigError
-from vla.experiment import StageRun, format_value, parse_stages, plan, shown_command, to_overrides
+from vla.experiment import (
+    StageRun,
+    format_value,
+    parse_needs,
+    parse_stages,
+    plan,
+    shown_command,
+    to_overrides,
+)
 
 
 def test_overrides_are_hydra_syntax():
@@ -117,6 +125,7 @@ def test_committed_experiments_compose(tmp_path):
     assert proc.stdout.count("dry_run") >= 6 and "vla train policy=act" in proc.stdout
     for name in names:
         spec = yaml.safe_load((CONFIG_DIR / "experiment" / f"{name}.yaml").read_text())
+        parse_needs(spec.get("needs"), name, names)  # every need names a committed experiment
         runs = parse_stages(spec["stages"])
         for run in runs:  # each stage's overrides compose and validate in that stage's own config
 
@@ -144,7 +153,9 @@ def test_committed_experiments_compose(tmp_path):
 
 def test_stage_entries_share_settings_through_a_yaml_merge_key():
     # act_film_multi300_more writes its eight collects' common settings once (&collect, <<: *collect)
-    proc = ok(vla("pipeline", "experiment=act_film_multi300_more", "dry_run=true", timeout=120))
+    proc = ok(
+        vla("pipeline", "experiment=act_film_multi300_more", "dry_run=true", "run_needs=false", timeout=120)
+    )
     collects = [shlex.split(line) for line in proc.stdout.splitlines() if line.startswith("vla collect ")]
     assert len(collects) == 8
     seeds = []
@@ -299,3 +310,57 @@ def test_a_train_stage_with_nproc_runs_data_parallel(tmp_path_factory, tmp_path,
     summary = json.loads((root / "run" / "summary.json").read_text())
     assert summary["world_size"] == 2 and summary["effective_batch"] == 8 and summary["step"] == 2
     assert summary["ddp_max_param_divergence"] == 0.0
+
+
+def _write_experiment(tmp_path, name: str, spec: dict) -> None:
+    (tmp_path / "configs" / "experiment" / f"{name}.yaml").write_text(
+        "# @package _global_\n" + yaml.safe_dump({"name": name, **spec}, sort_keys=False)
+    )
+
+
+def test_an_experiment_runs_what_it_needs_first_and_refuses_a_loop(tmp_path, monkeypatch):
+    """``needs``: the needed experiment's pipeline runs first (with its ``only``), then this one's stages;
+    a rerun reuses both; ``run_needs=false`` skips it; an unknown need or a loop of needs is one line."""
+    base_root = _mini_experiment(tmp_path, monkeypatch)  # "mini": the expert's eval of one episode
+    top_root = tmp_path / "top"
+    stage = {"checkpoint": "expert", "task": "pick_blue_box", "episodes": 1, "seed": 9, "sim.image_size": 32}
+    spec = {"root": str(top_root), "stages": [{"eval": {**stage, "out": "${root}/eval", "progress": False}}]}
+    # "via" needs mini too: one command runs mini once, however many of its experiments need it
+    via_spec = {
+        "root": str(tmp_path / "via"),
+        "stages": spec["stages"],
+        "needs": [{"experiment": "mini", "only": ["eval"]}],
+    }
+    _write_experiment(tmp_path, "via", via_spec)
+    needs = [{"experiment": "mini", "only": ["eval"]}, {"experiment": "via"}]
+    _write_experiment(tmp_path, "top", {**spec, "needs": needs})
+    dry = ok(vla("pipeline", "experiment=top", "dry_run=true", timeout=300, cwd=ROOT)).stdout
+    assert "pipeline experiment=mini seed=0 'only=[eval]' dry_run=true" in dry
+    assert not (base_root / "eval").exists()
+    ok(vla("pipeline", "experiment=top", timeout=600, cwd=ROOT))
+    assert json.loads((base_root / "eval" / "metrics.json").read_text())["overall"]["episodes"] == 1
+    assert json.loads((top_root / "eval" / "metrics.json").read_text())["overall"]["episodes"] == 1
+    top = json.loads((top_root / "pipeline.json").read_text())
+    assert [(s["stage"], s["action"]) for s in top["stages"]] == [
+        ("need:mini", "run"), ("need:via", "run"), ("1:eval", "run"),
+    ]  # fmt: skip
+    via = json.loads((tmp_path / "via" / "pipeline.json").read_text())
+    assert [(s["stage"], s["action"]) for s in via["stages"]] == [("need:mini", "reuse"), ("1:eval", "run")]
+    ok(vla("pipeline", "experiment=top", timeout=600, cwd=ROOT))
+    assert [s["action"] for s in json.loads((base_root / "pipeline.json").read_text())["stages"]] == ["reuse"]
+    again = json.loads((top_root / "pipeline.json").read_text())["stages"]
+    assert [s["action"] for s in again] == ["run", "run", "reuse"]
+    ok(vla("pipeline", "experiment=top", "run_needs=false", timeout=300, cwd=ROOT))
+    assert [s["stage"] for s in json.loads((top_root / "pipeline.json").read_text())["stages"]] == ["1:eval"]
+    # a loop of needs (loop_a -> loop_b -> loop_a) and an unknown need are refused in one line
+    for name, other in (("loop_a", "loop_b"), ("loop_b", "loop_a")):
+        _write_experiment(
+            tmp_path, name, {**spec, "root": str(tmp_path / name), "needs": [{"experiment": other}]}
+        )
+    assert "experiment needs loop: loop_a -> loop_b -> loop_a" in one_error_line(
+        vla("pipeline", "experiment=loop_a", timeout=300, cwd=ROOT)
+    )
+    _write_experiment(tmp_path, "orphan", {**spec, "needs": [{"experiment": "nowhere"}]})
+    assert "names unknown experiment 'nowhere'" in one_error_line(
+        vla("pipeline", "experiment=orphan", timeout=300, cwd=ROOT)
+    )

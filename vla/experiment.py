@@ -21,6 +21,12 @@ Stage entries that share settings may write them once: a YAML anchor on the firs
 &collect``) and a merge key in the others (``<<: *collect``, then only the keys that differ); the stage
 runs are the same as with every entry written out.
 
+An experiment may list ``needs``: other experiments (``- experiment: <name>``, optionally ``only: [collect,
+convert]``) whose outputs its stages read, such as their datasets or a start checkpoint. ``vla pipeline``
+runs each as ``vla pipeline experiment=<name> only=[...]`` before its own stages (done stages are reused,
+and a need's own needs run in turn; ``run_needs=false`` skips them), so one command rebuilds an experiment
+from a bare checkout. A loop of needs is refused.
+
 Every stage entry states its ``seed``; the pipeline's own ``seed`` is added to each, so ``seed=1`` gives
 a whole independent replicate with the seeds of every stage shifted alike (collect and eval stay disjoint).
 """
@@ -125,6 +131,82 @@ def parse_stages(stages: Any, seed_offset: int = 0) -> list[StageRun]:
         nproc = _nproc(args.pop("nproc", 1), i, stage)
         runs.append(StageRun(i, stage, args, nproc))
     return runs
+
+
+@dataclass
+class Need:
+    """An experiment this one needs first (its datasets, a start checkpoint): run as ``vla pipeline
+    experiment=<experiment> only=[...]``, which reuses whatever of it is done. ``only`` empty: all of it."""
+
+    experiment: str
+    only: list[str]
+
+    def argv(self, seed: int, dry_run: bool) -> list[str]:
+        """The ``vla`` arguments of the pipeline run that provides it."""
+        argv = ["pipeline", f"experiment={self.experiment}", f"seed={seed}"]
+        if self.only:
+            argv.append(f"only={format_value(self.only)}")
+        return argv + (["dry_run=true"] if dry_run else [])
+
+
+NEEDS_CHAIN_ENV = "VLA_PIPELINE_CHAIN"
+"""The experiments whose needs are being run, outermost first (comma-separated), to refuse a loop."""
+
+NEEDS_DONE_ENV = "VLA_PIPELINE_NEEDS_DONE"
+"""A file, shared by one tree of pipelines, of the needs already run (``<experiment> <stage,...|*>`` per
+line), so a need that two experiments share runs once per command."""
+
+
+def need_done(done_file: str | Path, need: Need) -> bool:
+    """Whether ``done_file`` records ``need`` (or the same experiment with all of its ``only``)."""
+    try:
+        lines = Path(done_file).read_text().splitlines()
+    except FileNotFoundError:
+        return False
+    for line in lines:
+        name, _, stages = line.partition(" ")
+        if name == need.experiment and (
+            stages == "*" or (need.only and set(need.only) <= set(stages.split(",")))
+        ):
+            return True
+    return False
+
+
+def record_need(done_file: str | Path, need: Need) -> None:
+    """Append ``need`` to ``done_file`` (see :data:`NEEDS_DONE_ENV`)."""
+    with open(done_file, "a", encoding="utf-8") as f:
+        f.write(f"{need.experiment} {','.join(need.only) or '*'}\n")
+
+
+def parse_needs(needs: Any, name: str, experiments: list[str]) -> list[Need]:
+    """Validate an experiment's ``needs`` list (``- experiment: <name>`` with an optional ``only``)."""
+    if needs is None:
+        return []
+    if not isinstance(needs, list):
+        raise ConfigError(f"experiment {name}: needs must be a list of `- experiment: <name>` entries")
+    out = []
+    for i, entry in enumerate(needs):
+        if not isinstance(entry, dict) or set(entry) - {"experiment", "only"} or "experiment" not in entry:
+            raise ConfigError(
+                f"experiment {name}: need {i + 1} must be `{{experiment: <name>, only: [stage, ...]}}`, "
+                f"got {entry!r}"
+            )
+        other, only = str(entry["experiment"]), list(entry.get("only") or [])
+        if other not in experiments:
+            raise ConfigError(
+                f"experiment {name}: need {i + 1} names unknown experiment {other!r}; "
+                "it must be a file of configs/experiment/"
+            )
+        if other == name:
+            raise ConfigError(f"experiment {name}: need {i + 1} names the experiment itself; remove it")
+        for stage in only:
+            if stage not in RUNNABLE:
+                raise ConfigError(
+                    f"experiment {name}: need {i + 1} ({other}) only={stage!r}: "
+                    f"choose among {', '.join(RUNNABLE)}"
+                )
+        out.append(Need(other, only))
+    return out
 
 
 def _nproc(value: Any, i: int, stage: str) -> int:

@@ -68,6 +68,16 @@
 # but the box (already 96-100) gaining; the randomized scenes gained little and stay knock-over bound.
 name: act_film_multi300_more
 root: data/experiments/act_film_multi300_more
+# The four datasets its train stage reads beside its own (vla pipeline rebuilds them first, reusing what is done).
+needs:
+  - experiment: tiny_aux_multi300
+    only: [collect, convert]
+  - experiment: act_film_multi300_randomized_mix
+    only: [collect, convert]
+  - experiment: act_film_multi300_randomized_1000
+    only: [collect, convert]
+  - experiment: act_film_multi300_novae_bottle
+    only: [collect, convert]
 stages:
   - collect: &collect
       task: pick_red_cup

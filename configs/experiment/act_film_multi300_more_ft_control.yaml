@@ -18,6 +18,10 @@
 # costs 33 nominal successes, and the far-band data another 33-46; both halves of the loss are real.
 name: act_film_multi300_more_ft_control
 root: data/experiments/act_film_multi300_more_ft_control
+# Its start checkpoint and the five datasets (vla pipeline rebuilds them first, reusing what is done).
+needs:
+  - experiment: act_film_multi300_more
+    only: [collect, convert, train]
 stages:
   - train:
       policy: act

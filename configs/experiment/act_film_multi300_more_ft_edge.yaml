@@ -43,6 +43,12 @@
 # the first run's 3e-5 end) is not separated here: act_film_multi300_more_ft_target_edge changes the first.
 name: act_film_multi300_more_ft_edge
 root: data/experiments/act_film_multi300_more_ft_edge
+# Its start checkpoint, the five datasets and the band dataset (vla pipeline rebuilds them first).
+needs:
+  - experiment: act_film_multi300_more
+    only: [collect, convert, train]
+  - experiment: act_film_multi300_edge
+    only: [collect, convert]
 stages:
   - train:
       policy: act

@@ -47,6 +47,10 @@
 # datasets alone would. One short of 300 randomized and 1.4 s over the hour, this is not issue 5's policy.
 name: act_film_multi300_more_ft_target_edge
 root: data/experiments/act_film_multi300_more_ft_target_edge
+# Its start checkpoint and the five datasets (vla pipeline rebuilds them first, reusing what is done).
+needs:
+  - experiment: act_film_multi300_more
+    only: [collect, convert, train]
 stages:
   - collect: &collect_randomized_target_edge
       task: pick_red_cup

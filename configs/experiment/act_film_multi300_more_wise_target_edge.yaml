@@ -33,6 +33,13 @@
 # ran too).
 name: act_film_multi300_more_wise_target_edge
 root: data/experiments/act_film_multi300_more_wise_target_edge
+# The start checkpoint, the five datasets and the band dataset: one command rebuilds all of it from a bare
+# checkout (vla pipeline runs these first, reusing what is done).
+needs:
+  - experiment: act_film_multi300_more
+    only: [collect, convert, train]
+  - experiment: act_film_multi300_more_ft_target_edge
+    only: [collect, convert]
 stages:
   - train:
       policy: act

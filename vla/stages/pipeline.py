@@ -22,22 +22,29 @@ HELP = "run an experiment (configs/experiment/): collect -> convert -> train -> 
 class PipelineConfig:
     """name: the experiment's name; root: its output folder; stages: the ordered stage runs (each
     ``<stage>: {override: value}``); seed: added to every stage's seed (a replicate); only: run just these
-    stage names (e.g. ``only=[eval]``); dry_run: print the commands without running them."""
+    stage names (e.g. ``only=[eval]``); dry_run: print the commands without running them; needs: the
+    experiments to run first (``- experiment: <name>``, optional ``only``; :mod:`vla.experiment`);
+    run_needs: false skips them (``only`` selects this experiment's own stages, not its needs)."""
 
     name: str = "experiment"
     root: str = "data/experiments/experiment"
     stages: list[Any] = field(default_factory=list)
+    needs: list[Any] = field(default_factory=list)
     seed: int = 0
     only: list[str] = field(default_factory=list)
     dry_run: bool = False
+    run_needs: bool = True
 
     def __post_init__(self) -> None:
-        from vla.experiment import RUNNABLE, parse_stages
+        from vla.config.paths import CONFIG_DIR
+        from vla.experiment import RUNNABLE, parse_needs, parse_stages
 
         for s in self.only:
             if s not in RUNNABLE:
                 raise ConfigError(f"only={s!r}: choose among {', '.join(RUNNABLE)}")
         parse_stages(self.stages, self.seed)  # validates
+        experiments = sorted(p.stem for p in (CONFIG_DIR / "experiment").glob("*.yaml"))
+        parse_needs(self.needs, self.name, experiments)
 
 
 SCHEMA = PipelineConfig
@@ -70,6 +77,77 @@ def _table(rows: list[dict[str, Any]], title: str):
     return t
 
 
+def _run_needs(cfg: PipelineConfig, console: Any) -> list[dict[str, Any]]:
+    """Run each needed experiment's pipeline (``vla pipeline experiment=<need> only=[...]``) in order."""
+    import os
+    import shlex
+    import tempfile
+
+    from vla.config.paths import CONFIG_DIR
+    from vla.experiment import (
+        NEEDS_CHAIN_ENV,
+        NEEDS_DONE_ENV,
+        need_done,
+        parse_needs,
+        record_need,
+        run_stage_process,
+        shown_command,
+    )
+
+    chain = [c for c in os.environ.get(NEEDS_CHAIN_ENV, "").split(",") if c]
+    if cfg.name in chain:
+        raise ConfigError(
+            f"experiment needs loop: {' -> '.join([*chain, cfg.name])}; remove one of the needs"
+        )
+    experiments = sorted(p.stem for p in (CONFIG_DIR / "experiment").glob("*.yaml"))
+    needs = parse_needs(cfg.needs, cfg.name, experiments)
+    done_file = os.environ.get(NEEDS_DONE_ENV)
+    owner = done_file is None  # the outermost pipeline keeps the record of needs run
+    if owner:
+        fd, done_file = tempfile.mkstemp(prefix="vla-needs-", suffix=".txt")
+        os.close(fd)
+    outcomes = []
+    saved = {k: os.environ.get(k) for k in (NEEDS_CHAIN_ENV, NEEDS_DONE_ENV)}
+    os.environ[NEEDS_CHAIN_ENV] = ",".join([*chain, cfg.name])
+    os.environ[NEEDS_DONE_ENV] = done_file
+    try:
+        for need in needs:
+            argv = need.argv(cfg.seed, cfg.dry_run)
+            shown = shlex.join(shown_command(argv))
+            console.rule(f"[bold]need {need.experiment}[/]")
+            outcome = {
+                "stage": f"need:{need.experiment}",
+                "action": "reuse",
+                "seconds": 0.0,
+                "command": shown,
+            }
+            outcomes.append(outcome)
+            if need_done(done_file, need) and not cfg.dry_run:
+                console.print(f"{need.experiment}: run already by this command", highlight=False)
+                continue
+            console.print(shown, markup=False, highlight=False, soft_wrap=True)
+            t0 = time.perf_counter()
+            rc = run_stage_process(argv)
+            outcome.update(action="dry_run" if cfg.dry_run else "run", exit_code=rc)
+            outcome["seconds"] = round(time.perf_counter() - t0, 1)
+            if rc != 0:
+                console.print(
+                    f"[red]error: the needed experiment {need.experiment} exited with code {rc}; fix it and "
+                    f"rerun `vla pipeline experiment={cfg.name}` (finished stages are reused)[/]"
+                )
+                raise SystemExit(rc)
+            record_need(done_file, need)
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+        if owner:
+            Path(done_file).unlink(missing_ok=True)
+    return outcomes
+
+
 def run(cfg: PipelineConfig) -> dict[str, Any]:
     import shlex
 
@@ -81,9 +159,11 @@ def run(cfg: PipelineConfig) -> dict[str, Any]:
     console = Console()
     runs = parse_stages(cfg.stages, cfg.seed)
     selected = [r for r in runs if not cfg.only or r.stage in cfg.only]
-    console.print(f"pipeline {cfg.name}: {len(selected)} of {len(runs)} stages -> {cfg.root}")
     outcomes = []
     t_all = time.perf_counter()
+    if cfg.run_needs and cfg.needs:
+        outcomes += _run_needs(cfg, console)
+    console.print(f"pipeline {cfg.name}: {len(selected)} of {len(runs)} stages -> {cfg.root}")
     for r in selected:
         action, extra = plan(r)
         argv = stage_argv(r, extra)
