@@ -18,8 +18,9 @@
 # - Average: the mean of the start's and the fine-tune's final weights, weights [0.5, 0.5] (alpha = 0.5,
 #   chosen before the run; no other alpha is scored on the test seeds), with the vla average stage into
 #   ${root}/wise (step 2800, and last); that checkpoint is the result.
-# - Time rule: act_film_multi300_more's 2,861 s (session 50: 2,849 s of training plus 12 s of set-up) plus
-#   this run's training, set-up and averaging (wise/summary.json's seconds) must stay within 3,600 s, or the result is reported and does
+# - Time rule: act_film_multi300_more's training and set-up (2,861 s in session 50; when it is trained again
+#   from rebuilt data, that run's own summary.json, the larger of the two) plus this run's training, set-up
+#   and averaging (wise/summary.json's seconds) must stay within 3,600 s, or the result is reported and does
 #   not count for issue 5. Rate rule: if update 510 is reached after more than 120 s, the run is stopped,
 #   deleted and its steps cut to fit, committed before the restart.
 # - Eval: greedy, the ensemble m = 0.1, the 500 test seeds from 100000: randomized, then nominal, then
