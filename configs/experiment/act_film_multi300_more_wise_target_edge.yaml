@@ -21,15 +21,14 @@
 # - Time rule: act_film_multi300_more's training and set-up (2,861 s in session 50; when it is trained again
 #   from rebuilt data, that run's own summary.json, the larger of the two) plus this run's training, set-up
 #   and averaging (wise/summary.json's seconds) must stay within 3,600 s, or the result is reported and does
-#   not count for issue 5. Rate rule: if update 510 is reached after more than 120 s, the run is stopped,
+#   not count for issue 5. If the start's time leaves less than 700 s, the fine-tune's steps are cut to fit
+#   at ft_target_edge's 0.236 s per update (with 20 s for set-up and averaging), committed before it runs.
+#   Rate rule: if update 510 is reached after more than 120 s, the run is stopped,
 #   deleted and its steps cut to fit, committed before the restart.
 # - Eval: greedy, the ensemble m = 0.1, the 500 test seeds from 100000: randomized, then nominal, then
 #   held-out paraphrases. Paired by seed with the endpoints where their per-seed results are on disk (the
 #   evals are deterministic, so the start's can be rerun: act_film_multi300_more 'only=[eval]').
 #   vla pipeline experiment=act_film_multi300_more_wise_target_edge
-# (needs the five datasets, act_film_multi300_more's final checkpoint and act_film_multi300_more_ft_target_edge's
-# band dataset: act_film_multi300_more's and act_film_multi300_more_ft_target_edge's headers list the commands
-# that rebuild them.)
 # Planned in session 53 before any of it ran (the average became a pipeline stage, vla average, before it
 # ran too).
 name: act_film_multi300_more_wise_target_edge
