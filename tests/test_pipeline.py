@@ -202,6 +202,10 @@ def test_average_stage_mixes_checkpoints_and_the_pipeline_reuses_it(tmp_path):
     assert (out / "000000" / "model.safetensors").read_bytes() == before
     line = one_error_line(vla("average", f"checkpoints=[{a},{tmp_path / 'nope'}]", f"out={tmp_path / 'x'}"))
     assert "does not exist" in line and not (tmp_path / "x").exists()
+    line = one_error_line(
+        vla("average", f"checkpoints=[{a},{resolve_checkpoint_dir(a)}]", f"out={tmp_path / 'x'}")
+    )
+    assert "the same checkpoint" in line and not (tmp_path / "x").exists()
 
 
 def test_bad_experiment_is_one_line():

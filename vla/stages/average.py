@@ -15,7 +15,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from vla.errors import ConfigError
+from vla.errors import ConfigError, DataError
 
 HELP = "average checkpoints' weights into one (LAWA, or WiSE-FT of a start and its fine-tune)"
 
@@ -64,6 +64,8 @@ def run(cfg: AverageConfig) -> Path:
 
     t0 = time.perf_counter()
     dirs = [resolve_checkpoint_dir(c) for c in cfg.checkpoints]
+    if len(set(dirs)) != len(dirs):
+        raise DataError("two entries of checkpoints are the same checkpoint: name each once (use weights=)")
     metas = [read_meta(d) for d in dirs]
     step = int(metas[-1]["step"]) if cfg.step < 0 else cfg.step
     written = average_checkpoints(
