@@ -46,8 +46,6 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     try:
         dirs = [resolve_checkpoint_dir(c) for c in args.checkpoints]
-        if len(set(dirs)) != len(dirs):
-            raise VLAError("a checkpoint is named twice: name each one once (a uniform average)")
         step = args.step if args.step is not None else int(read_meta(dirs[-1])["step"])
         written = average_checkpoints(
             dirs, args.out, step=step, overwrite=args.overwrite, weights=args.weights

@@ -326,7 +326,8 @@ def average_checkpoints(
     ``(1 - alpha) * start + alpha * fine-tune``.
 
     Every checkpoint must be the same policy: the same config, features and normalization, else a
-    one-line :class:`DataError` names the first one that differs. Floating-point tensors are averaged
+    one-line :class:`DataError` names the first one that differs, and a checkpoint named twice (two paths
+    that resolve to one step dir) is refused the same way. Floating-point tensors are averaged
     in float64 and cast back; any other tensor (integer buffers) must be equal in all of them. The meta
     of the last path is kept (dataset, robot, train, grpo, ...) with ``averaged_from``: the step dirs
     averaged, in order (and ``averaged_weights`` when ``weights`` is given). No train state is written:
@@ -337,6 +338,12 @@ def average_checkpoints(
     mix = _mixing_weights(weights, len(paths))
     _check_new_step_dir(checkpoints_dir, step, overwrite)
     dirs = [resolve_checkpoint_dir(p) for p in paths]
+    twice = next((d for i, d in enumerate(dirs) if d in dirs[:i]), None)
+    if twice is not None:
+        raise DataError(
+            f"a checkpoint is named twice ({twice} is the same checkpoint as an earlier entry): "
+            "name each one once (weights= gives one more weight)"
+        )
     ref_dir = dirs[-1]
     ref = load_policy(ref_dir)
     ref_cfg, ref_norm = ref.config.to_dict(), ref.normalization.to_json()

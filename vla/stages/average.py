@@ -15,7 +15,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from vla.errors import ConfigError, DataError
+from vla.errors import ConfigError
 
 HELP = "average checkpoints' weights into one (LAWA, or WiSE-FT of a start and its fine-tune)"
 
@@ -39,8 +39,6 @@ class AverageConfig:
         self.weights = [float(w) for w in self.weights]
         if not self.checkpoints:
             raise ConfigError("checkpoints is empty: pass checkpoints=[<run or step dir>,...]")
-        if len(set(self.checkpoints)) != len(self.checkpoints):
-            raise ConfigError("a checkpoint is named twice in checkpoints: name each once (use weights=)")
         if self.weights and len(self.weights) != len(self.checkpoints):
             raise ConfigError(
                 f"{len(self.weights)} weights for {len(self.checkpoints)} checkpoints: give one weight per "
@@ -64,8 +62,6 @@ def run(cfg: AverageConfig) -> Path:
 
     t0 = time.perf_counter()
     dirs = [resolve_checkpoint_dir(c) for c in cfg.checkpoints]
-    if len(set(dirs)) != len(dirs):
-        raise DataError("two entries of checkpoints are the same checkpoint: name each once (use weights=)")
     metas = [read_meta(d) for d in dirs]
     step = int(metas[-1]["step"]) if cfg.step < 0 else cfg.step
     written = average_checkpoints(

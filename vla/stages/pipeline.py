@@ -36,15 +36,14 @@ class PipelineConfig:
     run_needs: bool = True
 
     def __post_init__(self) -> None:
-        from vla.config.paths import CONFIG_DIR
         from vla.experiment import RUNNABLE, parse_needs, parse_stages
+        from vla.sim.config import group_names
 
         for s in self.only:
             if s not in RUNNABLE:
                 raise ConfigError(f"only={s!r}: choose among {', '.join(RUNNABLE)}")
         parse_stages(self.stages, self.seed)  # validates
-        experiments = sorted(p.stem for p in (CONFIG_DIR / "experiment").glob("*.yaml"))
-        parse_needs(self.needs, self.name, experiments)
+        parse_needs(self.needs, self.name, group_names("experiment"))
 
 
 SCHEMA = PipelineConfig
@@ -83,7 +82,6 @@ def _run_needs(cfg: PipelineConfig, console: Any) -> list[dict[str, Any]]:
     import shlex
     import tempfile
 
-    from vla.config.paths import CONFIG_DIR
     from vla.experiment import (
         NEEDS_CHAIN_ENV,
         NEEDS_DONE_ENV,
@@ -93,14 +91,14 @@ def _run_needs(cfg: PipelineConfig, console: Any) -> list[dict[str, Any]]:
         run_stage_process,
         shown_command,
     )
+    from vla.sim.config import group_names
 
     chain = [c for c in os.environ.get(NEEDS_CHAIN_ENV, "").split(",") if c]
     if cfg.name in chain:
         raise ConfigError(
             f"experiment needs loop: {' -> '.join([*chain, cfg.name])}; remove one of the needs"
         )
-    experiments = sorted(p.stem for p in (CONFIG_DIR / "experiment").glob("*.yaml"))
-    needs = parse_needs(cfg.needs, cfg.name, experiments)
+    needs = parse_needs(cfg.needs, cfg.name, group_names("experiment"))
     done_file = os.environ.get(NEEDS_DONE_ENV)
     owner = done_file is None  # the outermost pipeline keeps the record of needs run
     if owner:
